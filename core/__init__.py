@@ -1,0 +1,18 @@
+"""Posture core: the paper's method in plain numpy (no bpy).
+
+Chiu et al., "Retrieval and Constraint-Based Human Posture Reconstruction from
+a Single Image". One module per idea of the paper:
+
+    body           joints, segments, root directions, camera frame  (Sec. 2.1, CONTRACT §1-2)
+    figure         the user's 2D human figure, posture-figure/1      (Sec. 3.1, CONTRACT §3)
+    bvh            motion-capture input: BVH reader and forward kinematics
+    library        the posture library                               (Sec. 2.1)
+    tables         posture tables and angle quantisation             (Sec. 2.2)
+    retrieval      pivotal posture retrieval, Gaussian range search  (Sec. 3.1)
+    limits         joint-angle limits                                (Sec. 3.2.1)
+    physical       the physical constraint: depths and their signs   (Sec. 3.2.1)
+    environmental  the environmental constraint: feet on the floor   (Sec. 3.2.2)
+    reconstruct    the whole pipeline and posture-result/1           (Fig. 1, CONTRACT §4)
+    metrics        nRMSE, PA-MPJPE, depth-sign accuracy              (CONTRACT §7)
+    evaluate       the evaluation protocol                           (Sec. 4, CONTRACT §7)
+"""

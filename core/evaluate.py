@@ -1,0 +1,204 @@
+"""The evaluation protocol of CONTRACT §7 (the paper's Sec. 4, Tables 2 and 3).
+
+Each test posture (every `every`-th frame of each test clip) is seen by a
+level perspective camera at a random root direction, turned by up to +-22.5
+degrees more, at a random distance, focal length and principal point; the
+projected joints get 2 px of labelling noise and become a figure with the
+person's segment lengths. The reconstruction is scored against the truth in
+that camera's frame. The random draws, per figure in this order from one
+generator seeded with `seed`: k, the extra turn, the distance, the height
+share, the principal point's u and v shifts, then the 14 x 2 noise values.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .body import (JOINT_INDEX as J, JOINTS, SEGMENT_INDEX, SEGMENT_NAMES, facing_angle, segment_vectors, view_rotation,
+                   yaw_matrices)
+from .errors import BadInput
+from .figure import Figure
+from .io import write_atomic
+from .metrics import depth_sign_counts, kabsch, nrmse, no_answer, pa_mpjpe_mm
+from .reconstruct import Options, reconstruct
+
+IMAGE_SIZE = 1000.0
+NOISE_PX = 2.0
+LEVEL_FEET_M = 0.03          # for a person of 1.7 m
+LEG_SEGMENTS = ("left_lower_leg", "left_upper_leg", "right_lower_leg", "right_upper_leg")
+
+
+@dataclass
+class View:
+    k: int
+    theta: float
+    distance: float
+    share: float
+    principal: np.ndarray
+    noise: np.ndarray
+
+
+def draw_view(rng: np.random.Generator, height: float) -> View:
+    k = int(rng.integers(1, 9))
+    theta = np.radians((k - 1) * 45.0 + rng.uniform(-22.5, 22.5))
+    distance = rng.uniform(3.5, 8.0) * height / 1.7
+    share = rng.uniform(0.5, 0.85)
+    principal = IMAGE_SIZE / 2 + rng.uniform(-0.1, 0.1, size=2) * IMAGE_SIZE
+    return View(k, theta, distance, share, principal, rng.normal(0.0, NOISE_PX, size=(len(JOINTS), 2)))
+
+
+def camera_frame_truth(joints: np.ndarray, theta: float) -> np.ndarray:
+    """The posture in the frame of a camera at theta from its facing, pelvis at the origin."""
+    centred = joints - joints[J["pelvis"]]
+    facing_plus_z = centred @ yaw_matrices(-facing_angle(joints)).T
+    return facing_plus_z @ view_rotation(theta).T
+
+
+def project(truth: np.ndarray, view: View, height: float) -> np.ndarray:
+    """Perspective projection to pixels (v down) by a level camera at `distance` looking at the pelvis."""
+    focal = view.share * IMAGE_SIZE * view.distance / height
+    depth = view.distance - truth[:, 2]
+    u = view.principal[0] + focal * truth[:, 0] / depth
+    v = view.principal[1] - focal * truth[:, 1] / depth
+    return np.stack([u, v], axis=1) + view.noise
+
+
+def median_segment_lengths(joints: np.ndarray) -> dict:
+    lengths = np.median(np.linalg.norm(segment_vectors(joints), axis=-1), axis=0)
+    return {n: float(l) for n, l in zip(SEGMENT_NAMES, lengths)}
+
+
+def leg_errors(estimate, truth, height):
+    """Per leg segment |R e_j - t_j| / height with R the whole body's Kabsch rotation (Table 3)."""
+    e, t = segment_vectors(estimate), segment_vectors(truth)
+    rot = kabsch(e, t)
+    err = np.linalg.norm(e @ rot.T - t, axis=1) / height
+    return {n: float(err[SEGMENT_INDEX[n]]) for n in LEG_SEGMENTS}
+
+
+@dataclass
+class Record:
+    group: str
+    source: str
+    frame: int
+    k: int
+    failed: bool
+    pivotal_nrmse: float
+    nrmse: float
+    pa_mpjpe: float
+    signs_correct: int
+    signs_counted: int
+    ms: float
+    level_feet: bool
+    legs: dict = field(default_factory=dict)       # feet off -> per-segment error
+    legs_floor: dict = field(default_factory=dict)  # feet on
+
+
+def _score(estimate, truth, height):
+    return nrmse(estimate, truth, height), pa_mpjpe_mm(estimate, truth, height), depth_sign_counts(estimate, truth)
+
+
+def evaluate(library, clips, seed: int = 0, every: int = 10, feet_on_floor: bool = False,
+             options: Options = Options(), progress=None) -> list[Record]:
+    """Run the protocol over test clips (objects with source, frames, joints, height)."""
+    rng = np.random.default_rng(seed)
+    records = []
+    for clip in clips:
+        lengths = median_segment_lengths(clip.joints)
+        group = Path(clip.source).stem.split("_")[0]
+        for i in range(0, len(clip.joints), every):
+            joints = clip.joints[i]
+            view = draw_view(rng, clip.height)
+            truth = camera_frame_truth(joints, view.theta)
+            fig = Figure(name=f"{clip.source}#{int(clip.frames[i])}", points=project(truth, view, clip.height),
+                         root_direction=view.k, width=IMAGE_SIZE, height=IMAGE_SIZE, segment_lengths=lengths)
+            ankles = truth[[J["left_ankle"], J["right_ankle"]], 1]
+            level = abs(ankles[0] - ankles[1]) * 1.7 / clip.height < LEVEL_FEET_M
+            t0 = time.perf_counter()
+            try:
+                result = reconstruct(fig, library, feet_on_floor=feet_on_floor, options=options)
+                estimate, pivotal, failed = result.joints3d, result.pivotal_joints3d, False
+                if not np.all(np.isfinite(estimate)):
+                    raise ValueError("non-finite joints")
+            except (BadInput, ValueError, FloatingPointError, np.linalg.LinAlgError):
+                estimate = pivotal = no_answer(truth)
+                failed = True
+            ms = (time.perf_counter() - t0) * 1e3
+            piv_err = nrmse(pivotal, truth, clip.height)
+            err, pa, (correct, counted) = _score(estimate, truth, clip.height)
+            rec = Record(group, clip.source, int(clip.frames[i]), view.k, failed, piv_err, err, pa,
+                         correct, counted, ms, bool(level))
+            if level and not failed:
+                other = reconstruct(fig, library, feet_on_floor=not feet_on_floor, options=options).joints3d
+                off, on = (estimate, other) if not feet_on_floor else (other, estimate)
+                rec.legs, rec.legs_floor = leg_errors(off, truth, clip.height), leg_errors(on, truth, clip.height)
+            records.append(rec)
+        if progress:
+            progress(clip.source)
+    return records
+
+
+def summarise(records: list[Record]) -> dict:
+    """Per group and overall: the rows of the paper's Table 2, and Table 3 on level-feet figures."""
+    def stats(recs):
+        counted = sum(r.signs_counted for r in recs)
+        level = [r for r in recs if r.legs]
+        out = {
+            "figures": len(recs),
+            "pivotal_nrmse": float(np.mean([r.pivotal_nrmse for r in recs])),
+            "nrmse": float(np.mean([r.nrmse for r in recs])),
+            "pa_mpjpe_mm": float(np.mean([r.pa_mpjpe for r in recs])),
+            "depth_sign_accuracy": sum(r.signs_correct for r in recs) / counted if counted else float("nan"),
+            "failures": sum(r.failed for r in recs),
+            "ms_per_figure": float(np.mean([r.ms for r in recs])),
+            "level_feet_figures": len(level),
+        }
+        if level:
+            out["legs_physical"] = {n: float(np.mean([r.legs[n] for r in level])) for n in LEG_SEGMENTS}
+            out["legs_environmental"] = {n: float(np.mean([r.legs_floor[n] for r in level])) for n in LEG_SEGMENTS}
+        return out
+
+    groups = sorted({r.group for r in records})
+    summary = {g: stats([r for r in records if r.group == g]) for g in groups}
+    summary["overall"] = stats(records)
+    return summary
+
+
+def format_table(summary: dict) -> str:
+    """A plain-text table like the paper's Table 2 (columns: groups, then overall)."""
+    cols = list(summary)
+    rows = [("figures", "figures", "{:d}"),
+            ("pivotal nRMSE", "pivotal_nrmse", "{:.2%}"),
+            ("reconstructed nRMSE", "nrmse", "{:.2%}"),
+            ("PA-MPJPE (mm)", "pa_mpjpe_mm", "{:.1f}"),
+            ("depth-sign accuracy", "depth_sign_accuracy", "{:.1%}"),
+            ("failures", "failures", "{:d}"),
+            ("ms per figure", "ms_per_figure", "{:.2f}")]
+    lines = [[""] + cols]
+    for label, key, fmt in rows:
+        lines.append([label] + [fmt.format(summary[c][key]) for c in cols])
+    overall = summary["overall"]
+    if overall.get("level_feet_figures"):
+        lines.append(["level-feet figures"] + [str(summary[c]["level_feet_figures"]) for c in cols])
+        for phase, key in (("physical", "legs_physical"), ("+ feet on floor", "legs_environmental")):
+            for seg in LEG_SEGMENTS:
+                label = f"{seg} {phase}"
+                lines.append([label] + [f"{summary[c][key][seg]:.2%}" if key in summary[c] else "-" for c in cols])
+    widths = [max(len(row[i]) for row in lines) for i in range(len(cols) + 1)]
+    out = []
+    for n, row in enumerate(lines):
+        out.append("| " + " | ".join(cell.ljust(w) for cell, w in zip(row, widths)) + " |")
+        if n == 0:
+            out.append("|" + "|".join("-" * (w + 2) for w in widths) + "|")
+    return "\n".join(out)
+
+
+def write_report(path, summary: dict, records: list[Record], meta: dict) -> None:
+    data = {"meta": meta, "summary": summary,
+            "figures": [{k: v for k, v in r.__dict__.items()} for r in records]}
+    write_atomic(path, json.dumps(data, indent=1) + "\n")

@@ -1,0 +1,52 @@
+"""The measures of the evaluation protocol (CONTRACT §7), exactly as written there."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .body import segment_vectors
+
+
+def kabsch(source: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """The proper rotation R minimising sum |R a_i - b_i|^2 over rows a of source, b of target."""
+    u, _, vt = np.linalg.svd(source.T @ target)
+    d = np.sign(np.linalg.det(u @ vt)) or 1.0
+    return (u @ np.diag([1.0, 1.0, d]) @ vt).T
+
+
+def similarity_align(source: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """source (n, 3) moved by the best rotation, translation and scale onto target (Umeyama)."""
+    mu_s, mu_t = source.mean(0), target.mean(0)
+    a, b = source - mu_s, target - mu_t
+    rot = kabsch(a, b)
+    rotated = a @ rot.T
+    var = np.sum(a * a)
+    scale = np.sum(rotated * b) / var if var > 0 else 0.0
+    return scale * rotated + mu_t
+
+
+def nrmse(estimate: np.ndarray, truth: np.ndarray, height: float) -> float:
+    """sqrt(mean_j |R e_j - t_j|^2) / height over the nine segment vectors, R by Kabsch (no scale)."""
+    e, t = segment_vectors(estimate), segment_vectors(truth)
+    rot = kabsch(e, t)
+    return float(np.sqrt(np.mean(np.sum((e @ rot.T - t) ** 2, axis=1))) / height)
+
+
+def pa_mpjpe_mm(estimate: np.ndarray, truth: np.ndarray, height: float) -> float:
+    """Mean per-joint error after similarity alignment, in mm with the person scaled to 1.7 m."""
+    aligned = similarity_align(estimate, truth)
+    return float(np.mean(np.linalg.norm(aligned - truth, axis=1)) * 1.7 / height * 1000.0)
+
+
+def depth_sign_counts(estimate: np.ndarray, truth: np.ndarray) -> tuple[int, int]:
+    """(correct, counted): segments whose true depth extent exceeds 10% of their true length,
+    and of those, the ones whose estimated sign of z_child - z_parent matches (flat is wrong)."""
+    e, t = segment_vectors(estimate), segment_vectors(truth)
+    counted = np.abs(t[:, 2]) > 0.1 * np.linalg.norm(t, axis=1)
+    correct = counted & (np.sign(e[:, 2]) == np.sign(t[:, 2])) & (e[:, 2] != 0)
+    return int(correct.sum()), int(counted.sum())
+
+
+def no_answer(truth: np.ndarray) -> np.ndarray:
+    """What a failed figure is scored as: every joint at the pelvis."""
+    return np.repeat(truth[:1], len(truth), axis=0)

@@ -1,0 +1,155 @@
+"""The physical constraint (Sec. 3.2.1) and the environmental constraint (Sec. 3.2.2)."""
+
+import math
+
+import numpy as np
+from hypothesis import given, strategies as st
+
+from core.body import JOINT_INDEX as J, SEGMENT_CHILD, SEGMENT_NAMES, SEGMENT_PARENT, plane_to_pixels, segment_vectors, view_rotation
+from core.environmental import feet_on_floor, fulcrum_side, two_bone_ik
+from core.figure import Figure
+from core.library import PostureLibrary
+from core.limits import knee_flexion, within_limits
+from core.reconstruct import reconstruct
+from tests.postures import random_postures, segment_length
+
+LIBRARY = PostureLibrary.from_joints(random_postures(400, seed=11))
+LENGTHS = {n: segment_length(n) for n in SEGMENT_NAMES}
+
+
+def _figure(truth, scale, root_direction=1, lengths=LENGTHS, noise=None):
+    pts = plane_to_pixels(truth[:, :2] * scale) + [480.0, 520.0]
+    if noise is not None:
+        pts = pts + noise
+    return Figure("fig", pts, root_direction=root_direction, segment_lengths=dict(lengths))
+
+
+@given(seed=st.integers(0, 10_000), theta=st.floats(-math.pi, math.pi), scale=st.floats(100, 600),
+       noisy=st.booleans())
+def test_projection_reproduces_the_figure_and_lengths_are_the_given_ones(seed, theta, scale, noisy):
+    rng = np.random.default_rng(seed)
+    truth = random_postures(1, seed=seed)[0] @ view_rotation(theta).T
+    k = int(round(theta / (math.pi / 4))) % 8 + 1
+    noise = rng.normal(0, 3.0, (14, 2)) if noisy else None
+    fig = _figure(truth, scale, k, noise=noise)
+    result = reconstruct(fig, LIBRARY)
+    est = result.joints3d
+    seg = segment_vectors(est)
+    lengths = np.linalg.norm(seg, axis=1)
+    assert np.allclose(lengths, [LENGTHS[n] for n in SEGMENT_NAMES], rtol=1e-9)
+    # the orthographic projection of every segment points where the figure's does
+    plane = plane_to_pixels(fig.points)
+    d2 = plane[SEGMENT_CHILD] - plane[SEGMENT_PARENT]
+    for j, name in enumerate(SEGMENT_NAMES):
+        a, b = d2[j], seg[j, :2]
+        assert abs(a[0] * b[1] - a[1] * b[0]) <= 1e-9 * np.linalg.norm(a) * np.linalg.norm(b) + 1e-12, name
+        assert np.dot(a, b) > 0, name
+        # segments not laid flat keep the image length: s * projected length = figure length
+        if name not in result.flat:
+            assert math.isclose(np.linalg.norm(b) * result.scale, np.linalg.norm(a), rel_tol=1e-9)
+    assert est[J["pelvis"]].tolist() == [0.0, 0.0, 0.0]
+
+
+def test_noise_free_orthographic_figure_with_pivotal_itself_is_exact():
+    joints = random_postures(1, seed=21)[0]
+    library = PostureLibrary.from_joints(joints[None])
+    truth = library.joints[0].astype(np.float64) @ view_rotation(math.radians(90)).T
+    result = reconstruct(_figure(truth, 250.0, root_direction=3, lengths={}), library, candidate=0)
+    assert np.abs(result.joints3d - truth).max() < 1e-6
+
+
+def test_coincident_markers_point_straight_at_or_away_from_the_camera():
+    truth = LIBRARY.joints[3].astype(np.float64)
+    fig = _figure(truth, 300.0)
+    fig.points[J["left_wrist"]] = fig.points[J["left_elbow"]]
+    result = reconstruct(fig, LIBRARY)
+    forearm = result.joints3d[J["left_wrist"]] - result.joints3d[J["left_elbow"]]
+    assert np.allclose(forearm[:2], 0.0) and math.isclose(abs(forearm[2]), LENGTHS["left_lower_arm"])
+    assert result.depth_signs["left_lower_arm"] in (1, -1)
+
+
+def test_a_segment_longer_than_it_can_be_is_laid_flat():
+    truth = LIBRARY.joints[4].astype(np.float64)
+    fig = _figure(truth, 300.0)
+    pelvis_to_knee = fig.points[J["right_knee"]] - fig.points[J["right_hip"]]
+    fig.points[J["right_knee"]] = fig.points[J["right_hip"]] + 3.0 * pelvis_to_knee
+    fig.points[J["right_ankle"]] += 2.0 * pelvis_to_knee
+    result = reconstruct(fig, LIBRARY)
+    assert "right_upper_leg" in result.flat and result.depth_signs["right_upper_leg"] == 0
+    thigh = result.joints3d[J["right_knee"]] - result.joints3d[J["right_hip"]]
+    assert thigh[2] == 0.0 and math.isclose(np.linalg.norm(thigh), LENGTHS["right_upper_leg"])
+
+
+def test_hidden_segment_takes_the_pivotal_direction():
+    truth = LIBRARY.joints[5].astype(np.float64)
+    fig = _figure(truth, 300.0)
+    fig.points[J["right_wrist"]] = np.nan
+    result = reconstruct(fig, LIBRARY)
+    est = result.joints3d[J["right_wrist"]] - result.joints3d[J["right_elbow"]]
+    piv = result.pivotal_joints3d[J["right_wrist"]] - result.pivotal_joints3d[J["right_elbow"]]
+    assert np.allclose(est, piv)
+
+
+def _bent_knee_posture(flexion_deg):
+    p = np.zeros((14, 3))
+    p[J["neck"]] = [0, 0.5, 0]
+    for side, x in (("left", 1), ("right", -1)):
+        p[J[f"{side}_shoulder"]] = [0.18 * x, 0.47, 0]
+        p[J[f"{side}_elbow"]] = [0.2 * x, 0.18, 0.02]
+        p[J[f"{side}_wrist"]] = [0.21 * x, -0.06, 0.08]
+        p[J[f"{side}_hip"]] = [0.1 * x, -0.02, 0]
+        p[J[f"{side}_knee"]] = [0.1 * x, -0.46, 0.0]
+        f = math.radians(flexion_deg if side == "left" else 5)
+        p[J[f"{side}_ankle"]] = p[J[f"{side}_knee"]] + 0.42 * np.array([0, -math.cos(f), -math.sin(f)])
+    return p
+
+
+def test_joint_limits_override_the_pivotal_posture():
+    """The knee bends backward only: the pivotal's forward lean of the shank must not win."""
+    truth = _bent_knee_posture(60)
+    pivotal = _bent_knee_posture(-8)               # slight hyperextension: valid, but on the other side
+    assert within_limits(truth) and within_limits(pivotal)
+    library = PostureLibrary.from_joints(pivotal[None])
+    lengths = {n: float(l) for n, l in zip(SEGMENT_NAMES, np.linalg.norm(segment_vectors(truth), axis=1))}
+    result = reconstruct(_figure(truth, 300.0, lengths=lengths), library, candidate=0)
+    assert result.depth_signs["left_lower_leg"] == -1          # the ankle is farther from the camera
+    assert math.isclose(knee_flexion(result.joints3d, "left"), 60.0, abs_tol=1e-6)
+
+
+def test_forced_depth_sign_flips_one_segment():
+    truth = LIBRARY.joints[7].astype(np.float64)
+    fig = _figure(truth, 300.0)
+    base = reconstruct(fig, LIBRARY)
+    name = next(n for n in SEGMENT_NAMES[5:] if base.depth_signs[n] != 0)
+    flipped = reconstruct(fig, LIBRARY, depth_signs={name: -base.depth_signs[name]})
+    assert flipped.depth_signs[name] == -base.depth_signs[name]
+    changed = [n for n in SEGMENT_NAMES if flipped.depth_signs[n] != base.depth_signs[n]]
+    assert changed == [name]
+
+
+# ------------------------------------------------------------------ environmental constraint
+
+@given(seed=st.integers(0, 10_000))
+def test_feet_on_floor(seed):
+    joints = random_postures(1, seed=seed)[0]
+    out, floor = feet_on_floor(joints)
+    fulcrum = fulcrum_side(joints)
+    other = "right" if fulcrum == "left" else "left"
+    assert out[J[f"{fulcrum}_ankle"], 1] == floor
+    for n in ("hip", "knee", "ankle"):
+        assert np.array_equal(out[J[f"{fulcrum}_{n}"]], joints[J[f"{fulcrum}_{n}"]])
+    assert np.array_equal(out[J[f"{other}_hip"]], joints[J[f"{other}_hip"]])
+    # lengths kept
+    for a, b in (("hip", "knee"), ("knee", "ankle")):
+        assert math.isclose(np.linalg.norm(out[J[f"{other}_{b}"]] - out[J[f"{other}_{a}"]]),
+                            np.linalg.norm(joints[J[f"{other}_{b}"]] - joints[J[f"{other}_{a}"]]), rel_tol=1e-9)
+    reach = np.linalg.norm(joints[J[f"{other}_hip"]] - [joints[J[f"{other}_ankle"]][0], floor, joints[J[f"{other}_ankle"]][2]])
+    if reach < 0.44 + 0.42 - 1e-6:
+        assert math.isclose(out[J[f"{other}_ankle"], 1], floor, abs_tol=1e-9)
+
+
+def test_ik_keeps_the_knee_in_its_bending_plane():
+    hip, knee, ankle = np.array([0, 1.0, 0]), np.array([0, 0.55, 0.1]), np.array([0, 0.1, 0.0])
+    new_knee, new_ankle = two_bone_ik(hip, knee, ankle, np.array([0, 0.3, 0.05]), np.array([0, 0, 1.0]))
+    assert math.isclose(new_knee[0], 0.0, abs_tol=1e-12) and new_knee[2] > 0  # still bends forward, in x = 0
+    assert np.allclose(new_ankle, [0, 0.3, 0.05])

@@ -43,6 +43,10 @@ SEGMENT_INDEX = {name: i for i, name in enumerate(SEGMENT_NAMES)}
 SEGMENT_PARENT = np.array([JOINT_INDEX[s[1]] for s in SEGMENTS])
 SEGMENT_CHILD = np.array([JOINT_INDEX[s[2]] for s in SEGMENTS])
 
+# Shoulders and hips hang off the torso's ends by offsets that are not segments.
+GIRDLE_JOINTS = (("neck", "left_shoulder"), ("neck", "right_shoulder"),
+                 ("pelvis", "left_hip"), ("pelvis", "right_hip"))
+
 # The segment a segment hangs from (None for the torso and for the upper
 # limbs, which hang from the shoulders and hips, fixed to the torso).
 PARENT_SEGMENT = {
@@ -184,3 +188,18 @@ def image_angle(d: np.ndarray) -> np.ndarray:
     """The paper's Eq. (1): angle in [0, 2 pi) of a 2D vector (U right, V up)."""
     a = np.mod(np.arctan2(d[..., 1], d[..., 0]), 2.0 * math.pi)
     return np.where(a >= 2.0 * math.pi, 0.0, a)  # mod of a tiny negative angle rounds up to 2 pi
+
+
+def rebuild(joints: np.ndarray, units: np.ndarray, lengths: np.ndarray, girdle_scale) -> np.ndarray:
+    """Postures (..., 14, 3) rebuilt with other segment lengths (9,): segment directions `units`
+    (..., 9, 3) kept, shoulder and hip offsets scaled by `girdle_scale`, pelvis at the origin."""
+    joints = np.asarray(joints, dtype=np.float64)
+    out = np.zeros(joints.shape)
+    g = np.asarray(girdle_scale, dtype=np.float64)[..., None]
+    out[..., JOINT_INDEX["neck"], :] = units[..., 0, :] * lengths[0]
+    for anchor, joint in GIRDLE_JOINTS:
+        a, j = JOINT_INDEX[anchor], JOINT_INDEX[joint]
+        out[..., j, :] = out[..., a, :] + (joints[..., j, :] - joints[..., a, :]) * g
+    for i, (_, parent, child) in enumerate(SEGMENTS[1:], start=1):
+        out[..., JOINT_INDEX[child], :] = out[..., JOINT_INDEX[parent], :] + units[..., i, :] * lengths[i]
+    return out

@@ -46,7 +46,7 @@ class Bvh:
     names: list[str]              # End Sites included, named "<parent>_end"
     parents: np.ndarray           # (J,) int, -1 for a root
     offsets: np.ndarray           # (J, 3) float64, in file units
-    channels: list[tuple[str, ...]]   # per joint, as written in the file
+    channels: list[tuple[str, ...]]   # per joint, in file order, e.g. ("Zrotation", ...)
     position_columns: np.ndarray  # (J, 3) motion column of X/Y/Z position, -1 when absent
     rotation_columns: np.ndarray  # (J, 3) motion column of X/Y/Z rotation, -1 when absent
     rotation_order: list[str]     # per joint, e.g. "ZYX": R = Rz @ Ry @ Rx ("" = none)
@@ -84,13 +84,13 @@ def parse_bvh(text: str, where: str) -> Bvh:
     """Parse the text of a BVH file. Malformed input -> BadInput(where, "line N: ...")."""
     if text.startswith("\ufeff"):
         text = text[1:]
-    if not text.strip():
+    if not text or text.isspace():
         raise BadInput(where, "empty file (expected a BVH file starting with HIERARCHY)")
     m = _MOTION_LINE.search(text)
     header = text[: m.start()] if m else text
     skeleton = _parse_hierarchy(header.splitlines(), where, has_motion=m is not None)
     motion_line = header.count("\n") + 1           # 1-based line number of MOTION
-    frames, frame_time, motion = _parse_motion(text[m.end():], motion_line, skeleton["n_channels"], where)
+    frame_time, motion = _parse_motion(text, m.end(), motion_line, skeleton["n_channels"], where)
 
     return Bvh(names=skeleton["names"], parents=np.array(skeleton["parents"], dtype=np.int64),
                offsets=np.array(skeleton["offsets"], dtype=np.float64).reshape(-1, 3),
@@ -195,7 +195,7 @@ def _parse_hierarchy(lines: list[str], where: str, has_motion: bool) -> dict:
                 fail("an End Site cannot have CHANNELS")
             if channels[j]:
                 fail(f"second CHANNELS in {names[j]}")
-            if len(tokens) < 2 or not tokens[1].isdigit():
+            if len(tokens) < 2 or not tokens[1].isdecimal():
                 fail(f"CHANNELS needs a count, found {' '.join(tokens[1:2]) or 'nothing'!r}")
             n, listed = int(tokens[1]), tokens[2:]
             if n != len(listed):
@@ -263,24 +263,22 @@ def _channel_kind(name: str):
     return None
 
 
-def _parse_motion(tail: str, motion_line: int, n_channels: int, where: str):
-    """'Frames: N', 'Frame Time: t', then N rows of n_channels numbers."""
-    # The regex match stops before the MOTION line's newline.
-    if tail.startswith("\n"):
-        tail = tail[1:]
-    lineno, pos, fields = motion_line, 0, []
+def _parse_motion(text: str, pos: int, motion_line: int, n_channels: int, where: str):
+    """From text[pos:], the rest of the MOTION line: 'Frames: N', 'Frame Time: t',
+    then N rows of n_channels numbers. Returns (frame_time, motion)."""
+    lineno, fields = motion_line - 1, []
     # Read the Frames and Frame Time lines without splitting the (large) data block.
-    while len(fields) < 2:
-        if pos >= len(tail):
+    while len(fields) < 3:                       # the MOTION line's rest, Frames, Frame Time
+        if pos >= len(text):
             raise BadInput(where, f"line {lineno + 1}: unexpected end of file in MOTION "
-                                  f"(expected {'Frame Time' if fields else 'Frames'}:)")
-        nl = tail.find("\n", pos)
-        nl = len(tail) if nl < 0 else nl
-        line, pos = tail[pos:nl], nl + 1
+                                  f"(expected {'Frame Time' if len(fields) == 2 else 'Frames'}:)")
+        nl = text.find("\n", pos)
+        nl = len(text) if nl < 0 else nl
+        line, pos = text[pos:nl], nl + 1
         lineno += 1
-        if line.strip():
+        if line.strip() or not fields:
             fields.append((lineno, line))
-    (l1, frames_line), (l2, time_line) = fields
+    (l1, frames_line), (l2, time_line) = fields[1:]
     key, _, value = frames_line.partition(":")
     if key.strip() != "Frames":
         raise BadInput(where, f"line {l1}: expected 'Frames:', found {frames_line.strip()!r}")
@@ -300,7 +298,7 @@ def _parse_motion(tail: str, motion_line: int, n_channels: int, where: str):
     if not (math.isfinite(frame_time) and frame_time > 0):
         raise BadInput(where, f"line {l2}: Frame Time must be positive, found {value.strip()}")
 
-    block = tail[pos:]
+    block = text[pos:]
     # np.fromstring is a C parser, about 3x faster than float() over str.split();
     # it only warns where it stops early, so that warning is made an error and
     # the slow path below then finds the offending line for the message.
@@ -313,11 +311,8 @@ def _parse_motion(tail: str, motion_line: int, n_channels: int, where: str):
             pass
     if values is None or values.size != n_frames * n_channels or not np.isfinite(values).all() \
             or _count_rows(block, values.size) != n_frames:
-        # a row count that differs only through blank lines is no problem
-        problem = _motion_problem(block, l2 + 1, n_frames, n_channels)
-        if problem:
-            raise BadInput(where, problem)
-    return n_frames, frame_time, values.reshape(n_frames, n_channels)
+        values = _slow_motion(block, l2 + 1, n_frames, n_channels, where)
+    return frame_time, values.reshape(n_frames, n_channels)
 
 
 def _count_rows(block: str, n_values: int) -> int:
@@ -329,44 +324,52 @@ def _count_rows(block: str, n_values: int) -> int:
     return block.count("\n") + 1 - trailing.count("\n")
 
 
-def _motion_problem(block: str, first_line: int, n_frames: int, n_channels: int) -> str | None:
-    """Why a MOTION block does not parse (the slow path, only for bad files);
-    None when it is fine after all."""
-    rows = 0
+def _slow_motion(block: str, first_line: int, n_frames: int, n_channels: int, where: str) -> np.ndarray:
+    """The MOTION data parsed line by line: only for files the fast path refused,
+    to name the line at fault (or to accept, say, blank lines between rows)."""
+    rows = []
     for lineno, line in enumerate(block.splitlines(), start=first_line):
         tokens = line.split()
         if not tokens:
             continue
+        row = []
         for t in tokens:
             try:
                 v = float(t)
             except ValueError:
-                return f"line {lineno}: not a number: {t!r}"
+                raise BadInput(where, f"line {lineno}: not a number: {t!r}") from None
             if not math.isfinite(v):
-                return f"line {lineno}: not a finite number: {t!r}"
-        rows += 1
-        if len(tokens) != n_channels:
-            return f"line {lineno}: frame {rows} has {len(tokens)} values, expected {n_channels}"
-    if rows < n_frames:
-        return f"MOTION has {rows} frames of {n_channels} values, expected {n_frames} (truncated file?)"
-    if rows > n_frames:
-        return f"MOTION has {rows} frames of {n_channels} values, expected {n_frames}"
-    return None
+                raise BadInput(where, f"line {lineno}: not a finite number: {t!r}")
+            row.append(v)
+        if len(row) != n_channels:
+            raise BadInput(where, f"line {lineno}: frame {len(rows) + 1} has {len(row)} values, "
+                                  f"expected {n_channels}")
+        rows.append(row)
+    if len(rows) != n_frames:
+        hint = " (truncated file?)" if len(rows) < n_frames else ""
+        raise BadInput(where, f"MOTION has {len(rows)} frames of {n_channels} values, "
+                              f"expected {n_frames}{hint}")
+    return np.array(rows, dtype=np.float64).reshape(n_frames, n_channels)
 
 
 # ====================================================================== forward kinematics
 
-def _axis_rotations(axis: int, degrees: np.ndarray) -> np.ndarray:
-    """Right-handed rotations about X, Y or Z (axis 0, 1, 2): (F,) -> (F, 3, 3)."""
-    a = np.radians(degrees)
+# A world rotation is kept as its three columns, an array (3, F, 3): cols[a] is
+# where the joint's local axis a points in the world, per frame. Turning it by
+# a rotation about local axis a (R @ R_a) only mixes the other two columns, which
+# is a few multiplications of (F, 3) arrays instead of a batched matrix product.
+_IDENTITY = np.eye(3)[:, None, :]      # (3, 1, 3): broadcasts over frames
+
+
+def _turn(cols: np.ndarray, axis: int, degrees: np.ndarray) -> np.ndarray:
+    """cols of R -> cols of R @ R_axis(degrees), for (F,) angles (right-handed)."""
+    a = np.radians(degrees)[:, None]
     c, s = np.cos(a), np.sin(a)
-    out = np.zeros(a.shape + (3, 3))
-    i, j, k = axis, (axis + 1) % 3, (axis + 2) % 3
-    out[:, i, i] = 1.0
-    out[:, j, j] = c
-    out[:, k, k] = c
-    out[:, j, k] = -s
-    out[:, k, j] = s
+    j, k = (axis + 1) % 3, (axis + 2) % 3
+    out = np.empty((3, len(a), 3))
+    out[axis] = cols[axis]
+    out[j] = c * cols[j] + s * cols[k]
+    out[k] = c * cols[k] - s * cols[j]
     return out
 
 
@@ -389,59 +392,67 @@ def forward_kinematics(bvh: Bvh, frames=None, joints=None) -> np.ndarray:
     100 joints, of which the body model needs 15.
 
     Vectorised over frames; the loop runs over the joints. Each joint's world
-    rotation is kept only until its last child is done, so memory stays at a
-    few (F, 3, 3) arrays for a chain. 100k frames of a 31-joint skeleton take
-    well under a second here.
+    rotation is kept only until its last child is done. 100k frames of a
+    31-joint skeleton take about 0.7 s here.
     """
     motion = bvh.motion if frames is None else bvh.motion[frames]
     if motion.ndim == 1:                        # a single frame index
         motion = motion[None, :]
-    return _fk(bvh, motion, joints)
+    wanted = list(range(len(bvh.names))) if joints is None else [int(j) for j in joints]
+    out = np.empty((motion.shape[0], len(wanted), 3))
+    # Blocks of frames, each done at once: the temporaries of a block stay in
+    # the CPU cache, which makes 100k frames twice as fast as one big block.
+    for start in range(0, motion.shape[0], _BLOCK):
+        out[start:start + _BLOCK] = _fk(bvh, motion[start:start + _BLOCK], wanted)
+    return out
+
+
+_BLOCK = 4096
 
 
 def rest_positions(bvh: Bvh) -> np.ndarray:
     """(J, 3) positions with every channel zero (the skeleton's rest pose)."""
-    return _fk(bvh, np.zeros((1, bvh.motion.shape[1])), None)[0]
+    return _fk(bvh, np.zeros((1, bvh.motion.shape[1])), range(len(bvh.names)))[0]
 
 
-def _fk(bvh: Bvh, motion: np.ndarray, joints) -> np.ndarray:
+def _fk(bvh: Bvh, motion: np.ndarray, wanted) -> np.ndarray:
+    """Positions (F, len(wanted), 3) of the joints `wanted` for the rows of `motion`."""
     parents = bvh.parents
     J, F = len(parents), motion.shape[0]
-    wanted = range(J) if joints is None else [int(j) for j in joints]
     need = _needed_joints(parents, wanted)
     pending = np.zeros(J, dtype=np.int64)      # needed children not yet done
     for j in range(J):
         if need[j] and parents[j] >= 0:
             pending[parents[j]] += 1
 
-    world = np.zeros((F, J, 3))
-    rot = {}    # world rotations still needed by children; None stands for identity
-    for j in range(J):
-        if not need[j]:
-            continue
+    world: dict[int, np.ndarray] = {}          # (F, 3) positions of the needed joints
+    rot: dict[int, np.ndarray] = {}            # world rotations still needed by children
+    for j in np.flatnonzero(need):
         p = parents[j]
         local = np.broadcast_to(bvh.offsets[j], (F, 3)).copy()
         for axis in range(3):
             col = bvh.position_columns[j, axis]
             if col >= 0:
                 local[:, axis] += motion[:, col]
-        R_parent = rot.get(p) if p >= 0 else None
+        cols = _IDENTITY
         if p >= 0:
-            if R_parent is not None:
-                local = np.einsum("fab,fb->fa", R_parent, local)
-            local += world[:, p]
+            cols = rot[p]
+            # R_parent @ local, then the parent's position
+            world[j] = world[p] + cols[0] * local[:, :1] + cols[1] * local[:, 1:2] + cols[2] * local[:, 2:]
             pending[p] -= 1
             if pending[p] == 0:
-                rot.pop(p, None)
-        world[:, j] = local
+                del rot[p]
+        else:
+            world[j] = local
         if pending[j] > 0:                      # only joints with children need a rotation
-            R = R_parent
             for letter in bvh.rotation_order[j]:
                 axis = _AXES.index(letter)
-                E = _axis_rotations(axis, motion[:, bvh.rotation_columns[j, axis]])
-                R = E if R is None else R @ E
-            rot[j] = R
-    return world if joints is None else world[:, wanted]
+                cols = _turn(cols, axis, motion[:, bvh.rotation_columns[j, axis]])
+            rot[j] = cols
+    out = np.empty((F, len(wanted), 3))
+    for i, j in enumerate(wanted):
+        out[:, i] = world[j]
+    return out
 
 
 # ====================================================================== joint mapping
@@ -473,22 +484,20 @@ _CANDIDATES = {
 }
 
 # Prefixes that name the rig, not the bone (after any "namespace:" is gone).
-_RIG_PREFIX = re.compile(r"^(?:DEF-|ORG-|CC_Base_|mixamorig\d*_|Bip0*1[ _]|J_Bip_[CLR]?_?)", re.IGNORECASE)
+# VRoid's "J_Bip_L_UpperArm" keeps its side letter; "J_Bip_C_" marks the centre.
+_RIG_PREFIX = re.compile(r"^(?:DEF-|ORG-|CC_Base_|mixamorig\d*_|Bip0*1[ _]|J_Bip_(?:C_)?)", re.IGNORECASE)
 _SIDE_PATTERNS = (
     re.compile(r"^(left|right)(.*)$", re.IGNORECASE),          # LeftArm, left_arm
     re.compile(r"^(.+?)[ _.\-]?(left|right)$", re.IGNORECASE),  # ShoulderLeft, arm.left
     re.compile(r"^([lr])[ _.\-](.+)$", re.IGNORECASE),          # L_Upperarm, l_thigh
     re.compile(r"^(.+)[ _.\-]([lr])$", re.IGNORECASE),          # upper_arm.L, calf_l
-    re.compile(r"^([lr])([A-Z].*)$"),                           # lShldrBend, LHipJoint
+    re.compile(r"^([lLrR])([A-Z].*)$"),                         # lShldrBend, LHipJoint
 )
 
 
 def _side_and_base(name: str):
     """'mixamorig:LeftForeArm' -> ('left', 'forearm'); 'CC_Base_Hip' -> (None, 'hip')."""
-    bare = re.split(r"[:|]", name)[-1]
-    # J_Bip_L_UpperArm keeps its side letter: only strip the VRoid prefix up to it
-    vroid = re.match(r"^J_Bip_([LR])_(.+)$", bare, re.IGNORECASE)
-    bare = f"{vroid.group(1)}_{vroid.group(2)}" if vroid else _RIG_PREFIX.sub("", bare)
+    bare = _RIG_PREFIX.sub("", re.split(r"[:|]", name)[-1])   # "ns:" and Maya "a|b" paths
     side = None
     for k, pattern in enumerate(_SIDE_PATTERNS):
         m = pattern.match(bare)
@@ -524,12 +533,14 @@ def map_joints(names, joint_map=None, where="") -> dict[str, int]:
                 break
 
     if joint_map:
+        if not isinstance(joint_map, dict):
+            raise BadInput(where, "--map must be a JSON object {\"left_elbow\": \"file joint name\", ...}")
         index = {n: i for i, n in reversed(list(enumerate(names)))}   # first occurrence
         unknown = [k for k in joint_map if k not in HEIGHT_JOINTS]
         if unknown:
             raise BadInput(where, f"--map: unknown joint {', '.join(map(str, unknown))} "
                                   f"(the joints are {', '.join(HEIGHT_JOINTS)})")
-        missing = [f"{v} (for {k})" for k, v in joint_map.items() if v not in index]
+        missing = [f"{v} (for {k})" for k, v in joint_map.items() if not isinstance(v, str) or v not in index]
         if missing:
             raise BadInput(where, f"--map names {', '.join(map(str, missing))}, not in the skeleton")
         for k, v in joint_map.items():

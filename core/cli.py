@@ -17,6 +17,7 @@ import numpy as np
 
 from .errors import BadInput
 from .io import write_atomic
+from .reconstruct import METHODS
 
 BUILTIN = "builtin"
 
@@ -85,14 +86,15 @@ def cmd_build_library(args):
 
 def cmd_reconstruct(args):
     from .figure import load_figure
-    from .reconstruct import error_dict, reconstruct, result_to_dict
+    from .reconstruct import Options, error_dict, reconstruct, result_to_dict
 
     library = open_library([args.library], allow_build=False)
     lines, status = [], 0
     for path in args.figures:
         try:
             fig = load_figure(path)
-            result = reconstruct(fig, library, top_k=args.top_k, feet_on_floor=True if args.feet_on_floor else None)
+            result = reconstruct(fig, library, top_k=args.top_k, feet_on_floor=True if args.feet_on_floor else None,
+                                 options=Options.named(args.method))
             lines.append(result_to_dict(result, str(path)))
         except BadInput as exc:
             print(f"error: {exc}", file=sys.stderr)
@@ -109,6 +111,7 @@ def cmd_reconstruct(args):
 def cmd_evaluate(args):
     from .bvh import iter_bvh_files, load_clip
     from .evaluate import evaluate, format_table, summarise, write_report
+    from .reconstruct import Options
 
     library = open_library(args.library, step=args.step)
     test_files = iter_bvh_files(args.test)
@@ -117,15 +120,16 @@ def cmd_evaluate(args):
         raise BadInput(sorted(shared)[0], "is both in the library and in the test set (CONTRACT §7)")
     clips = [load_clip(p) for p in test_files]
     t0 = time.perf_counter()
-    records = evaluate(library, clips, seed=args.seed, every=args.every, feet_on_floor=args.feet_on_floor)
+    records = evaluate(library, clips, seed=args.seed, every=args.every, feet_on_floor=args.feet_on_floor,
+                       options=Options.named(args.method))
     summary = summarise(records)
     print(f"library: {len(library)} postures; test: {len(records)} figures from {len(clips)} clips; "
-          f"seed {args.seed}; {time.perf_counter() - t0:.1f} s")
+          f"seed {args.seed}; method {args.method}; {time.perf_counter() - t0:.1f} s")
     print(format_table(summary))
     if args.json:
         meta = {"library": list(map(str, args.library)), "test": list(map(str, args.test)), "seed": args.seed,
                 "every": args.every, "step": args.step, "feet_on_floor": args.feet_on_floor,
-                "library_postures": len(library)}
+                "library_postures": len(library), "method": args.method}
         write_report(args.json, summary, records, meta)
     return 0
 
@@ -172,6 +176,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", metavar="OUT.jsonl", help="default: standard output")
     p.add_argument("--top-k", type=int, default=10, help="candidates listed per figure (default 10)")
     p.add_argument("--feet-on-floor", action="store_true", help="apply the feet-floor constraint to every figure")
+    p.add_argument("--method", choices=METHODS, default="posture",
+                   help="posture (default: re-ranked retrieval, probabilistic depths) or paper (as printed)")
     p.set_defaults(run=cmd_reconstruct)
 
     p = sub.add_parser("evaluate", help="the evaluation protocol of CONTRACT §7 on motion capture")
@@ -183,6 +189,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--step", type=int, default=1, help="library: keep every N-th frame")
     p.add_argument("--every", type=int, default=10, help="test: every N-th frame (default 10)")
     p.add_argument("--feet-on-floor", action="store_true")
+    p.add_argument("--method", choices=METHODS, default="posture", help="posture (default) or paper")
     p.set_defaults(run=cmd_evaluate)
 
     p = sub.add_parser("demo", help="reconstruct a sample figure against the built-in library")

@@ -31,11 +31,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .body import JOINT_INDEX as J, SEGMENT_NAMES, SEGMENTS
+from .body import GIRDLE_JOINTS, JOINT_INDEX as J, SEGMENT_NAMES, SEGMENTS
 from .limits import segment_within_limits
-
-GIRDLE_JOINTS = (("neck", "left_shoulder"), ("neck", "right_shoulder"),
-                 ("pelvis", "left_hip"), ("pelvis", "right_hip"))
 MIN_COS_BETA1 = 0.2   # a torso pointing almost at the camera would make s unbounded
 
 
@@ -43,6 +40,13 @@ MIN_COS_BETA1 = 0.2   # a torso pointing almost at the camera would make s unbou
 class PhysicalOptions:
     girdle: str = "figure"                          # "figure" or "pivotal"
     depth_signs: dict = field(default_factory=dict)  # segment -> +1/-1 forced by the user
+    depth: str = "paper"                            # "paper" (Eq. 5 exactly) or "map" (below)
+    beta1: str = "pivotal"                          # torso's beta_1 from the "pivotal" or the "references"
+    length_noise_px: float = 2.8                    # map: image-length noise of a segment, pixels
+    length_noise_rel: float = 0.05                  # map: ... and relative (perspective, proportions)
+    reference_spread: float = 0.25                  # map: spread of the references' depths, x l_j
+    grid: int = 81                                  # map: depth values tried per segment
+    refine: int = 6                                 # map: rounds of a 10x finer grid around the best
 
 
 @dataclass
@@ -65,8 +69,9 @@ def _depth_candidates(d2, length, s):
     return np.array([xy[0], xy[1], z]), np.array([xy[0], xy[1], -z]), False
 
 
-def _choose(joints, segment, parent, child, near, far, pivotal_vec, forced):
-    """The depth sign rule: forced by the user, else joint limits, else closeness to the pivotal."""
+def _choose(joints, segment, parent, child, near, far, references, weights, forced):
+    """The depth sign rule: forced by the user, else joint limits, else closeness to the references
+    (the pivotal posture's segment vector, or several candidates' with weights)."""
     if far is None:
         return near
     if forced in (1, -1):
@@ -77,11 +82,65 @@ def _choose(joints, segment, parent, child, near, far, pivotal_vec, forced):
     ok = segment_within_limits(trial, segment)
     if ok[0] != ok[1]:
         return near if ok[0] else far
-    return near if np.linalg.norm(pivotal_vec - near) <= np.linalg.norm(pivotal_vec - far) else far
+    ref = references[:, child] - references[:, parent]
+    d_near = np.dot(weights, np.linalg.norm(ref - near, axis=1))
+    d_far = np.dot(weights, np.linalg.norm(ref - far, axis=1))
+    return near if d_near <= d_far else far
+
+
+def _map_depth(joints, segment, parent, child, d2, length, s, references, weights, forced, opts):
+    """The most probable segment vector given the figure and the references (beyond the paper).
+
+    Eq. (5) trusts the image length exactly, so 2 px of noise or a little
+    perspective turns a segment that leans slightly toward the camera flat or
+    flips its depth magnitude wildly (dz / dcos(beta) is unbounded near
+    beta = 0). Here the depth z in [-l, l] minimises
+        (sqrt(l^2 - z^2) - l_F / s)^2 / (2 sigma_p^2)
+        - log sum_c w_c exp(-(z - z_c)^2 / (2 sigma_r^2))
+    (image length with its noise sigma_p, against the references' depths z_c
+    as a mixture), over depths the joint limits allow; the image direction is
+    kept exactly.
+    """
+    lo, hi = -length, length
+    observed = float(np.hypot(*d2)) / s
+    sigma_p = np.hypot(opts.length_noise_px / s, opts.length_noise_rel * length)
+    sigma_r = opts.reference_spread * length
+    z_ref = references[:, child, 2] - references[:, parent, 2]
+    direction = d2 / np.hypot(*d2) if np.hypot(*d2) > 0 else np.zeros(2)
+
+    def evaluate(z, check_limits=True):
+        projected = np.sqrt(np.maximum(length * length - z * z, 0.0))
+        mix = (weights[None] * np.exp(-(z[:, None] - z_ref[None]) ** 2 / (2 * sigma_r ** 2))).sum(1)
+        energy = (projected - observed) ** 2 / (2 * sigma_p ** 2) - np.log(np.maximum(mix, 1e-300))
+        vecs = np.concatenate([direction[None] * projected[:, None], z[:, None]], axis=1)
+        if not check_limits:
+            return energy, vecs, np.ones(len(z), dtype=bool)
+        trial = np.repeat(joints[None], len(z), axis=0)
+        trial[:, child] = joints[parent] + vecs
+        return energy, vecs, segment_within_limits(trial, segment)
+
+    z = np.linspace(lo, hi, opts.grid)
+    energy, vecs, ok = evaluate(z)
+    use_limits = bool(ok.any())      # where no depth is within the limits, the limits cannot choose
+    energy = np.where(ok | (not use_limits), energy, np.inf)
+    i = int(np.argmin(energy))
+    # refine around the best grid depth: a finer grid on its neighbours, a few times over
+    for _ in range(opts.refine):
+        near = slice(max(i - 1, 0), i + 2)
+        check = use_limits and not ok[near].all()   # a limit runs through the bracket
+        z = np.linspace(z[near][0], z[near][-1], 21)
+        energy, vecs, ok = evaluate(z, check)
+        energy = np.where(ok | (not use_limits), energy, np.inf)
+        i = int(np.argmin(energy))
+    vec = vecs[i]
+    if forced in (1, -1) and vec[2] * forced < 0:   # the user's flip: the same lean, mirrored in depth
+        vec[2] = -vec[2]
+    return vec
 
 
 def reconstruct_physical(points: np.ndarray, visible: np.ndarray, lengths: np.ndarray,
-                         pivotal: np.ndarray, opts: PhysicalOptions = PhysicalOptions()) -> PhysicalResult:
+                         pivotal: np.ndarray, opts: PhysicalOptions = PhysicalOptions(), scale: float | None = None,
+                         references: np.ndarray | None = None, weights: np.ndarray | None = None) -> PhysicalResult:
     """Rebuild the posture of a figure.
 
     points:   (14, 2) figure joints on the image plane (U right, V up), pixels
@@ -89,13 +148,22 @@ def reconstruct_physical(points: np.ndarray, visible: np.ndarray, lengths: np.nd
     lengths:  (9,) 3D segment lengths l_j, in the output unit
     pivotal:  (14, 3) the pivotal posture turned to the root direction (camera
               frame), with the same segment lengths, pelvis at the origin
+    scale:    s in pixels per unit; by default from the pivotal torso's beta_1 (Eq. 3)
+    references, weights: (K, 14, 3) postures like `pivotal` and their weights, whose
+              segments vote on depth signs; by default the pivotal posture alone
     """
     out = np.zeros((14, 3))
     signs, flat = {}, []
     piv_torso = pivotal[J["neck"]] - pivotal[J["pelvis"]]
     cos_b1 = max(np.hypot(piv_torso[0], piv_torso[1]) / np.linalg.norm(piv_torso), MIN_COS_BETA1)
     d_torso = points[J["neck"]] - points[J["pelvis"]]
-    s = float(np.hypot(*d_torso) / (lengths[0] * cos_b1))       # Eq. (3) for j = 1
+    if references is None:
+        references, weights = pivotal[None], np.ones(1)
+    if scale is None and opts.beta1 == "references":
+        ref_torso = references[:, J["neck"]] - references[:, J["pelvis"]]
+        cos_b1 = np.dot(weights, np.maximum(np.hypot(ref_torso[:, 0], ref_torso[:, 1])
+                                            / np.linalg.norm(ref_torso, axis=1), MIN_COS_BETA1))
+    s = float(np.hypot(*d_torso) / (lengths[0] * cos_b1)) if scale is None else float(scale)  # Eq. (3), j = 1
 
     def place(name, parent, child, d2, length, target):
         forced = opts.depth_signs.get(name)
@@ -103,11 +171,15 @@ def reconstruct_physical(points: np.ndarray, visible: np.ndarray, lengths: np.nd
             vec = target / max(np.linalg.norm(target), 1e-12) * length
             if forced in (1, -1) and vec[2] * forced < 0:
                 vec[2] = -vec[2]
+        elif opts.depth == "map":
+            vec = _map_depth(out, name, parent, child, d2, length, s, references, weights, forced, opts)
+            if vec[2] == 0.0:
+                flat.append(name)
         else:
             near, far, is_flat = _depth_candidates(d2, length, s)
             if is_flat:
                 flat.append(name)
-            vec = _choose(out, name, parent, child, near, far, target, forced)
+            vec = _choose(out, name, parent, child, near, far, references, weights, forced)
         out[child] = out[parent] + vec
         signs[name] = int(np.sign(np.round(vec[2], 12)))
 
@@ -117,7 +189,10 @@ def reconstruct_physical(points: np.ndarray, visible: np.ndarray, lengths: np.nd
     for anchor, joint in GIRDLE_JOINTS:
         a, g = J[anchor], J[joint]
         offset = pivotal[g] - pivotal[a]
-        if opts.girdle == "figure" and visible[g]:
+        if opts.girdle == "figure" and visible[g] and opts.depth == "map":
+            offset = _map_depth(out, "torso", a, g, points[g] - points[a], np.linalg.norm(offset), s,
+                                references, weights, None, opts)
+        elif opts.girdle == "figure" and visible[g]:
             near, far, _ = _depth_candidates(points[g] - points[a], np.linalg.norm(offset), s)
             offset = near if far is None or np.sign(offset[2]) >= 0 else far
         out[g] = out[a] + offset

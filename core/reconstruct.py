@@ -9,16 +9,17 @@ constraint (Sec. 3.2.2).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .body import (JOINT_INDEX as J, JOINTS, SEGMENT_CHILD, SEGMENT_NAMES, SEGMENT_PARENT, SEGMENTS,
-                   image_angle, pixels_to_plane, view_angle, view_rotation)
+from .body import (JOINT_INDEX as J, JOINTS, SEGMENT_CHILD, SEGMENT_NAMES, SEGMENT_PARENT, image_angle,
+                   pixels_to_plane, rebuild, view_angle, view_rotation)
 from .environmental import feet_on_floor as apply_feet_on_floor
 from .errors import BadInput
 from .figure import Figure
-from .physical import GIRDLE_JOINTS, PhysicalOptions, reconstruct_physical
+from .physical import PhysicalOptions, reconstruct_physical
+from .rerank import RerankOptions, rerank
 from .retrieval import RetrievalOptions, retrieve, scores
 
 RESULT_FORMAT = "posture-result/1"
@@ -26,8 +27,25 @@ RESULT_FORMAT = "posture-result/1"
 
 @dataclass(frozen=True)
 class Options:
+    """How to reconstruct. The defaults are Posture's method; Options.paper() is the paper's."""
     retrieval: RetrievalOptions = RetrievalOptions()
-    girdle: str = "figure"          # shoulders and hips: "figure" or "pivotal" (core.physical)
+    rerank: RerankOptions | None = RerankOptions()    # None: the best table score is the pivotal posture
+    physical: PhysicalOptions = PhysicalOptions(depth="map", beta1="references")
+
+    @classmethod
+    def paper(cls) -> "Options":
+        """The paper as printed: table retrieval with ties to the lowest posture number, beta_1 from
+        the pivotal torso, Eq. (5) depths, signs by joint limits then the pivotal posture, and
+        shoulders and hips at the pivotal posture's offsets."""
+        return cls(RetrievalOptions(tie_break="index"), None,
+                   PhysicalOptions(girdle="pivotal", depth="paper", beta1="pivotal"))
+
+    @classmethod
+    def named(cls, method: str) -> "Options":
+        return cls.paper() if method == "paper" else cls()
+
+
+METHODS = ("posture", "paper")
 
 
 @dataclass
@@ -70,57 +88,70 @@ def segment_lengths_for(fig: Figure, library_lengths: np.ndarray):
     return np.where(given, g, c * ref), c
 
 
-def retarget(joints: np.ndarray, unit_vectors: np.ndarray, lengths: np.ndarray, girdle_scale: float):
-    """A posture (14, 3) rebuilt with segment lengths `lengths`: directions kept, girdle offsets scaled."""
-    out = np.zeros((14, 3))
-    name, p, c = SEGMENTS[0]
-    out[J[c]] = unit_vectors[0] * lengths[0]
-    for anchor, joint in GIRDLE_JOINTS:
-        out[J[joint]] = out[J[anchor]] + (joints[J[joint]] - joints[J[anchor]]) * girdle_scale
-    for j, (name, p, c) in enumerate(SEGMENTS[1:], start=1):
-        out[J[c]] = out[J[p]] + unit_vectors[j] * lengths[j]
-    return out
-
-
 def reconstruct(fig: Figure, library, *, top_k: int = 10, feet_on_floor: bool | None = None,
                 candidate: int | None = None, depth_signs: dict | None = None,
                 options: Options = Options()) -> Result:
-    """Reconstruct one figure against a posture library."""
+    """Reconstruct one figure against a posture library.
+
+    candidate: a library posture to use as the pivotal posture instead of the best one.
+    depth_signs: {segment: +1 or -1} forcing those segments' depth signs.
+    """
     if len(library) == 0:
         raise BadInput("library", "the library holds no postures")
-    t0 = time.perf_counter()
-    plane, alpha, voting = figure_angles(fig)
-    found = retrieve(library, alpha, voting, fig.root_direction, top_k, options.retrieval)
-    pivotal = found.pivotal
-    if candidate is not None:
-        if not 0 <= candidate < len(library):
-            raise BadInput("candidate", f"posture {candidate} is not in the library of {len(library)}")
-        pivotal = int(candidate)
-    t1 = time.perf_counter()
-
-    k = found.root_direction
-    lengths, girdle_scale = segment_lengths_for(fig, library.segment_lengths[pivotal])
-    rot = view_rotation(view_angle(k))
-    piv = retarget(library.joints[pivotal].astype(np.float64), library.unit_vectors[pivotal].astype(np.float64),
-                   lengths, girdle_scale) @ rot.T
     unknown = set(depth_signs or {}) - set(SEGMENT_NAMES)
     if unknown:
         raise BadInput("depth_signs", f"unknown segment {sorted(unknown)[0]!r}")
+    if candidate is not None and not 0 <= candidate < len(library):
+        raise BadInput("candidate", f"posture {candidate} is not in the library of {len(library)}")
+    t0 = time.perf_counter()
+    plane, alpha, voting = figure_angles(fig)
+    rr = options.rerank
+    found = retrieve(library, alpha, voting, fig.root_direction, max(top_k, rr.pool if rr else 0),
+                     options.retrieval)
+    k = found.root_direction
+    table_score = dict(zip(found.postures.tolist(), found.scores.tolist()))
+    lengths, girdle_scale = segment_lengths_for(fig, library.segment_lengths[found.pivotal])
+
+    scale = references = weights = None
+    if rr is None:
+        ranked = found.postures[:top_k].tolist()
+        pivotal = ranked[0] if candidate is None else int(candidate)
+        piv = rebuild(library.joints[pivotal], library.unit_vectors[pivotal].astype(np.float64),
+                      lengths, girdle_scale) @ view_rotation(view_angle(k)).T
+    else:
+        pool = found.postures if candidate is None else np.append(found.postures[found.postures != candidate],
+                                                                  candidate)
+        fit = rerank(library, pool, plane, fig.visible, k, lengths, girdle_scale, rr)
+        ranked = fit.postures.tolist()[:top_k]
+        pick = 0 if candidate is None else int(np.flatnonzero(fit.postures == candidate)[0]) \
+            if candidate in fit.postures else None
+        if pick is None:  # a chosen candidate that fits too badly to be kept: fit it alone
+            fit = rerank(library, np.array([candidate]), plane, fig.visible, k, lengths, girdle_scale, rr)
+            pick = 0
+        pivotal, piv = int(fit.postures[pick]), fit.joints[pick]
+        references, weights = fit.joints, fit.weights
+        if candidate is not None:
+            references, weights = piv[None], np.ones(1)
+        if rr.scale == "fit":
+            scale = float(np.dot(fit.weights, fit.scale)) if candidate is None else float(fit.scale[pick])
+    t1 = time.perf_counter()
+
     phys = reconstruct_physical(plane, fig.visible, lengths, piv,
-                                PhysicalOptions(girdle=options.girdle, depth_signs=dict(depth_signs or {})))
+                                replace(options.physical, depth_signs=dict(depth_signs or {})),
+                                scale=scale, references=references, weights=weights)
     joints, floor = phys.joints, None
     if fig.feet_on_floor if feet_on_floor is None else feet_on_floor:
         joints, floor = apply_feet_on_floor(joints)
     t2 = time.perf_counter()
 
-    by_number = dict(zip(found.postures.tolist(), found.scores.tolist()))
-    if pivotal not in by_number:
-        by_number[pivotal] = float(scores(library.codes, library.bins, alpha, voting, k,
-                                          options.retrieval)[pivotal])
+    missing = [i for i in ranked + [pivotal] if i not in table_score]
+    if missing:
+        all_scores = scores(library.codes, library.bins, alpha, voting, k, options.retrieval)
+        table_score.update((i, float(all_scores[i])) for i in missing)
     return Result(
-        joints3d=joints, root_direction=k, pivotal=pivotal, pivotal_score=by_number[pivotal],
+        joints3d=joints, root_direction=k, pivotal=pivotal, pivotal_score=table_score[pivotal],
         pivotal_source=library.source(pivotal), pivotal_frame=int(library.frame[pivotal]),
-        pivotal_joints3d=piv, candidates=list(zip(found.postures.tolist(), found.scores.tolist())),
+        pivotal_joints3d=piv, candidates=[(i, table_score[i]) for i in ranked],
         depth_signs=phys.depth_signs, scale=phys.scale, pelvis_px=fig.points[J["pelvis"]].copy(),
         timings_ms={"retrieve": (t1 - t0) * 1e3, "reconstruct": (t2 - t1) * 1e3},
         floor=floor, flat=phys.flat)

@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, strategies as st
 
 from core.body import JOINT_INDEX as J, SEGMENT_CHILD, SEGMENT_NAMES, SEGMENT_PARENT, plane_to_pixels, segment_vectors, view_rotation
@@ -10,7 +11,7 @@ from core.environmental import feet_on_floor, fulcrum_side, two_bone_ik
 from core.figure import Figure
 from core.library import PostureLibrary
 from core.limits import knee_flexion, within_limits
-from core.reconstruct import reconstruct
+from core.reconstruct import METHODS, Options, reconstruct
 from tests.postures import random_postures, segment_length
 
 LIBRARY = PostureLibrary.from_joints(random_postures(400, seed=11))
@@ -25,14 +26,14 @@ def _figure(truth, scale, root_direction=1, lengths=LENGTHS, noise=None):
 
 
 @given(seed=st.integers(0, 10_000), theta=st.floats(-math.pi, math.pi), scale=st.floats(100, 600),
-       noisy=st.booleans())
-def test_projection_reproduces_the_figure_and_lengths_are_the_given_ones(seed, theta, scale, noisy):
+       noisy=st.booleans(), method=st.sampled_from(METHODS))
+def test_projection_reproduces_the_figure_and_lengths_are_the_given_ones(seed, theta, scale, noisy, method):
     rng = np.random.default_rng(seed)
     truth = random_postures(1, seed=seed)[0] @ view_rotation(theta).T
     k = int(round(theta / (math.pi / 4))) % 8 + 1
     noise = rng.normal(0, 3.0, (14, 2)) if noisy else None
     fig = _figure(truth, scale, k, noise=noise)
-    result = reconstruct(fig, LIBRARY)
+    result = reconstruct(fig, LIBRARY, options=Options.named(method))
     est = result.joints3d
     seg = segment_vectors(est)
     lengths = np.linalg.norm(seg, axis=1)
@@ -44,8 +45,8 @@ def test_projection_reproduces_the_figure_and_lengths_are_the_given_ones(seed, t
         a, b = d2[j], seg[j, :2]
         assert abs(a[0] * b[1] - a[1] * b[0]) <= 1e-9 * np.linalg.norm(a) * np.linalg.norm(b) + 1e-12, name
         assert np.dot(a, b) > 0, name
-        # segments not laid flat keep the image length: s * projected length = figure length
-        if name not in result.flat:
+        # the paper's Eq. (5) keeps the image length of segments not laid flat: s |xy| = l_F
+        if method == "paper" and name not in result.flat:
             assert math.isclose(np.linalg.norm(b) * result.scale, np.linalg.norm(a), rel_tol=1e-9)
     assert est[J["pelvis"]].tolist() == [0.0, 0.0, 0.0]
 
@@ -74,7 +75,7 @@ def test_a_segment_longer_than_it_can_be_is_laid_flat():
     pelvis_to_knee = fig.points[J["right_knee"]] - fig.points[J["right_hip"]]
     fig.points[J["right_knee"]] = fig.points[J["right_hip"]] + 3.0 * pelvis_to_knee
     fig.points[J["right_ankle"]] += 2.0 * pelvis_to_knee
-    result = reconstruct(fig, LIBRARY)
+    result = reconstruct(fig, LIBRARY, options=Options.paper())
     assert "right_upper_leg" in result.flat and result.depth_signs["right_upper_leg"] == 0
     thigh = result.joints3d[J["right_knee"]] - result.joints3d[J["right_hip"]]
     assert thigh[2] == 0.0 and math.isclose(np.linalg.norm(thigh), LENGTHS["right_upper_leg"])
@@ -111,20 +112,27 @@ def test_joint_limits_override_the_pivotal_posture():
     assert within_limits(truth) and within_limits(pivotal)
     library = PostureLibrary.from_joints(pivotal[None])
     lengths = {n: float(l) for n, l in zip(SEGMENT_NAMES, np.linalg.norm(segment_vectors(truth), axis=1))}
-    result = reconstruct(_figure(truth, 300.0, lengths=lengths), library, candidate=0)
-    assert result.depth_signs["left_lower_leg"] == -1          # the ankle is farther from the camera
-    assert math.isclose(knee_flexion(result.joints3d, "left"), 60.0, abs_tol=1e-6)
+    paper = reconstruct(_figure(truth, 300.0, lengths=lengths), library, candidate=0, options=Options.paper())
+    assert paper.depth_signs["left_lower_leg"] == -1          # the ankle is farther from the camera
+    assert math.isclose(knee_flexion(paper.joints3d, "left"), 60.0, abs_tol=1e-6)
+    # Posture's method weighs the image against the pivotal's depth, within the same limits
+    ours = reconstruct(_figure(truth, 300.0, lengths=lengths), library, candidate=0)
+    assert ours.depth_signs["left_lower_leg"] == -1 and 0 < knee_flexion(ours.joints3d, "left") <= 60.0 + 1e-6
 
 
-def test_forced_depth_sign_flips_one_segment():
+@pytest.mark.parametrize("method", METHODS)
+def test_forced_depth_sign_flips_one_segment(method):
     truth = LIBRARY.joints[7].astype(np.float64)
     fig = _figure(truth, 300.0)
-    base = reconstruct(fig, LIBRARY)
+    base = reconstruct(fig, LIBRARY, options=Options.named(method))
     name = next(n for n in SEGMENT_NAMES[5:] if base.depth_signs[n] != 0)
-    flipped = reconstruct(fig, LIBRARY, depth_signs={name: -base.depth_signs[name]})
+    flipped = reconstruct(fig, LIBRARY, depth_signs={name: -base.depth_signs[name]}, options=Options.named(method))
     assert flipped.depth_signs[name] == -base.depth_signs[name]
     changed = [n for n in SEGMENT_NAMES if flipped.depth_signs[n] != base.depth_signs[n]]
     assert changed == [name]
+    j = SEGMENT_NAMES.index(name)
+    before, after = segment_vectors(base.joints3d)[j], segment_vectors(flipped.joints3d)[j]
+    assert np.allclose(after, before * [1, 1, -1])             # mirrored in depth, nothing else
 
 
 # ------------------------------------------------------------------ environmental constraint

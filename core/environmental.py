@@ -49,15 +49,57 @@ def two_bone_ik(hip, knee, ankle, target, bend_hint):
     return new_knee, hip + d * axis
 
 
-def feet_on_floor(joints: np.ndarray) -> tuple[np.ndarray, float]:
-    """Put both ankles on the floor through the fulcrum ankle; returns (joints, floor height)."""
+def feet_on_floor(joints: np.ndarray, floor: str = "fulcrum"):
+    """Put both ankles on one floor; returns (joints, floor height).
+
+    floor="fulcrum": the paper's Step 1, the floor through the fulcrum ankle, and
+    Step 2, the other ankle moved up or down to it. floor="mean": the floor
+    halfway between the ankles and both legs moved half as far, which changes
+    each leg's shape less.
+    """
     out = np.array(joints, dtype=np.float64)
-    fulcrum = fulcrum_side(out)
-    floor = out[J[f"{fulcrum}_ankle"], 1]
-    other = "right" if fulcrum == "left" else "left"
-    hip, knee, ankle = (J[f"{other}_{n}"] for n in ("hip", "knee", "ankle"))
-    target = out[ankle].copy()
-    target[1] = floor
+    ankles = {side: out[J[f"{side}_ankle"], 1] for side in ("left", "right")}
+    height = ankles[fulcrum_side(out)] if floor == "fulcrum" else 0.5 * (ankles["left"] + ankles["right"])
     _, _, forward = body_frame(out, "hip")
-    out[knee], out[ankle] = two_bone_ik(out[hip], out[knee], out[ankle], target, forward)
-    return out, float(floor)
+    for side in ("left", "right"):
+        hip, knee, ankle = (J[f"{side}_{n}"] for n in ("hip", "knee", "ankle"))
+        if out[ankle, 1] != height:
+            target = out[ankle].copy()
+            target[1] = height
+            out[knee], out[ankle] = two_bone_ik(out[hip], out[knee], out[ankle], target, forward)
+    return out, float(height)
+
+
+# ---------------------------------------------------------------- perspective from the floor (beyond the paper)
+
+def distance_from_level_feet(points: np.ndarray, joints: np.ndarray, min_ratio: float = 1.5,
+                             max_ratio: float = 40.0) -> float | None:
+    """The camera distance D implied by two ankles on one floor, or None where the figure does not tell.
+
+    A level camera aimed at the pelvis sees a joint at height y and depth z at
+    image height Y = s D y / (D - z) from the pelvis (perspective; s is the
+    scale at the pelvis's depth). Both ankles at one height y means
+    Y_a (D - z_a) = Y_b (D - z_b), so D = (Y_a z_a - Y_b z_b) / (Y_a - Y_b),
+    with the depths z from an orthographic reconstruction. The nearer foot
+    looks lower: that is the paper's Table 3 problem, and here its cure.
+    D is kept only between min_ratio and max_ratio body heights (the stature
+    estimated from the segments), and only where the feet differ in depth.
+    """
+    a, b = J["left_ankle"], J["right_ankle"]
+    y_a, y_b = points[a, 1] - points[J["pelvis"], 1], points[b, 1] - points[J["pelvis"], 1]
+    z_a, z_b = joints[a, 2], joints[b, 2]
+    stature = np.linalg.norm(joints[J["neck"]] - joints[J["pelvis"]]) + \
+        np.linalg.norm(joints[J["left_knee"]] - joints[J["left_hip"]]) + \
+        np.linalg.norm(joints[J["left_ankle"]] - joints[J["left_knee"]])
+    if abs(y_a - y_b) < _EPS or abs(z_a - z_b) < 0.05 * stature:
+        return None
+    d = (y_a * z_a - y_b * z_b) / (y_a - y_b)
+    if not (min_ratio * stature <= d <= max_ratio * stature) or d <= max(joints[:, 2]) + 0.1 * stature:
+        return None
+    return float(d)
+
+
+def orthographic_points(points: np.ndarray, joints: np.ndarray, distance: float) -> np.ndarray:
+    """Image-plane points as a scaled orthographic camera would see them (perspective undone about the pelvis)."""
+    pelvis = points[J["pelvis"]]
+    return pelvis + (points - pelvis) * ((distance - joints[:, 2]) / distance)[:, None]

@@ -10,13 +10,15 @@ skeletons are not bones:
 | joint    | motion tested                        | range used            | AAOS normal |
 |----------|--------------------------------------|-----------------------|-------------|
 | knee     | flexion, signed (bends backward only)| -10 .. 160 deg        | 0 .. 140    |
+| hip      | rotation (carries the knee's plane)  | +-70 deg              | 45 in, 45 out |
 | elbow    | flexion, unsigned                    | 0 .. 160 deg          | 0 .. 150    |
 | hip      | extension (thigh behind the pelvis)  | <= 45 deg             | 0 .. 30     |
 | hip      | adduction (thigh across the midline) | <= 40 deg             | 0 .. 30     |
 | shoulder | extension (arm straight back)        | within 25 deg of back | 0 .. 60     |
 
-The knee is a hinge whose axis is the pelvis's left-right axis: the shank can
-only swing backward from the thigh. The elbow is a hinge too, but the humerus
+The knee is a hinge: the shank can only swing toward the back of the thigh,
+and which way that is depends on how the hip has swung and turned the thigh
+(knee_flexion). The elbow is a hinge too, but the humerus
 turns about its own axis by some 150 degrees, so seen from the torso a forearm
 may bend toward almost any side: only the amount of flexion is testable without
 the arm's twist, which a figure of joint positions does not carry.
@@ -36,6 +38,7 @@ ELBOW_FLEXION_MAX = 160.0
 HIP_EXTENSION_MAX = 45.0
 HIP_ADDUCTION_MAX = 40.0
 SHOULDER_EXTENSION_CONE = 25.0  # the arm may not point within this of straight back
+HIP_ROTATION_MAX = 70.0         # the thigh's turn about its own axis (with the tibia's), either way
 
 _SIDES = ("left", "right")
 
@@ -58,13 +61,31 @@ def body_frame(joints: np.ndarray, girdle: str):
 
 
 def knee_flexion(joints: np.ndarray, side: str) -> np.ndarray:
-    """Signed knee flexion in degrees: positive when the shank swings backward."""
-    _, lateral, _ = body_frame(joints, "hip")
-    thigh = joints[..., J[f"{side}_knee"], :] - joints[..., J[f"{side}_hip"], :]
-    shank = joints[..., J[f"{side}_ankle"], :] - joints[..., J[f"{side}_knee"], :]
-    sin = np.sum(np.cross(_unit(thigh), _unit(shank)) * lateral, -1)
-    cos = np.sum(_unit(thigh) * _unit(shank), -1)
-    return np.degrees(np.arctan2(sin, cos))
+    """Signed knee flexion in degrees: positive when the shank bends toward the back of the thigh.
+
+    The back of the thigh is the pelvis's backward direction carried along by
+    the hip's swing (the shortest rotation from hanging straight down to the
+    thigh's direction), so a raised or spread thigh keeps its own back. The hip
+    also turns the thigh about its own axis, by up to HIP_ROTATION_MAX either
+    way, and a bend within that of the back counts as flexion; any other bend
+    is hyperextension (negative).
+    """
+    up, _, forward = body_frame(joints, "hip")
+    thigh = _unit(joints[..., J[f"{side}_knee"], :] - joints[..., J[f"{side}_hip"], :])
+    shank = _unit(joints[..., J[f"{side}_ankle"], :] - joints[..., J[f"{side}_knee"], :])
+    # swing -up onto the thigh (Rodrigues), and carry -forward with it
+    down = -up
+    axis = np.cross(down, thigh)
+    sin = np.linalg.norm(axis, axis=-1, keepdims=True)
+    cos = np.sum(down * thigh, -1, keepdims=True)
+    k = axis / np.where(sin > 1e-9, sin, 1.0)
+    back = -forward
+    swung = back * cos + np.cross(k, back) * sin + k * np.sum(k * back, -1, keepdims=True) * (1 - cos)
+    swung = np.where(sin > 1e-9, swung, np.where(cos > 0, back, -back))   # thigh straight down, or up
+    bend = shank - np.sum(shank * thigh, -1, keepdims=True) * thigh
+    angle = np.degrees(np.arccos(np.clip(np.sum(thigh * shank, -1), -1.0, 1.0)))
+    toward_back = np.sum(_unit(bend) * swung, -1) >= np.cos(np.radians(HIP_ROTATION_MAX))
+    return np.where(toward_back, angle, -angle)
 
 
 def elbow_flexion(joints: np.ndarray, side: str) -> np.ndarray:

@@ -15,7 +15,7 @@ import numpy as np
 
 from .body import (JOINT_INDEX as J, JOINTS, SEGMENT_CHILD, SEGMENT_NAMES, SEGMENT_PARENT, image_angle,
                    pixels_to_plane, rebuild, view_angle, view_rotation)
-from .environmental import feet_on_floor as apply_feet_on_floor
+from .environmental import distance_from_level_feet, feet_on_floor as apply_feet_on_floor, orthographic_points
 from .errors import BadInput
 from .figure import Figure
 from .physical import PhysicalOptions, reconstruct_physical
@@ -31,6 +31,8 @@ class Options:
     retrieval: RetrievalOptions = RetrievalOptions()
     rerank: RerankOptions | None = RerankOptions()    # None: the best table score is the pivotal posture
     physical: PhysicalOptions = PhysicalOptions(depth="map", beta1="references")
+    feet_perspective: bool = True   # feet on the floor: first undo the perspective they reveal
+    floor: str = "mean"             # the floor through the "fulcrum" ankle (paper) or the "mean" of both
 
     @classmethod
     def paper(cls) -> "Options":
@@ -38,7 +40,8 @@ class Options:
         the pivotal torso, Eq. (5) depths, signs by joint limits then the pivotal posture, and
         shoulders and hips at the pivotal posture's offsets."""
         return cls(RetrievalOptions(tie_break="index"), None,
-                   PhysicalOptions(girdle="pivotal", depth="paper", beta1="pivotal"))
+                   PhysicalOptions(girdle="pivotal", depth="paper", beta1="pivotal"),
+                   feet_perspective=False, floor="fulcrum")
 
     @classmethod
     def named(cls, method: str) -> "Options":
@@ -141,7 +144,17 @@ def reconstruct(fig: Figure, library, *, top_k: int = 10, feet_on_floor: bool | 
                                 scale=scale, references=references, weights=weights)
     joints, floor = phys.joints, None
     if fig.feet_on_floor if feet_on_floor is None else feet_on_floor:
-        joints, floor = apply_feet_on_floor(joints)
+        if options.feet_perspective:
+            # both feet on one floor calibrate the perspective: undo it and reconstruct again
+            for _ in range(2):
+                distance = distance_from_level_feet(plane, joints)
+                if distance is None:
+                    break
+                phys = reconstruct_physical(orthographic_points(plane, joints, distance), fig.visible, lengths,
+                                            piv, replace(options.physical, depth_signs=dict(depth_signs or {})),
+                                            scale=scale, references=references, weights=weights)
+                joints = phys.joints
+        joints, floor = apply_feet_on_floor(joints, options.floor)
     t2 = time.perf_counter()
 
     missing = [i for i in ranked + [pivotal] if i not in table_score]

@@ -15,10 +15,12 @@ library is measured against, never its source).
     postures.mirror_index  # (N,) the index of each posture's left/right mirror
     postures.FAMILIES      # the family names, in order
 
-Every posture is within core.limits.within_limits, facing-normalised by
-core.body.normalise_facing, and comes with its mirror image (core.body.mirror):
-each family draws half of its postures and mirrors them, so a right-handed
-throw has its left-handed twin. Same seed, bit-identical output.
+Every posture is within core.limits.within_limits, facing-normalised (pelvis
+at the origin, facing +Z: core.body.normalise_facing, computed in exact
+arithmetic by normalise() below), and comes with its mirror image
+(core.body.mirror): each family draws half of its postures and mirrors them,
+so a right-handed throw has its left-handed twin. Same seed, bit-identical
+output, whatever else the process has allocated.
 
 Conventions (core/body.py): Y up, the body faces +Z with its left toward +X.
 Angles are in degrees wherever a person reads or writes them.
@@ -82,37 +84,8 @@ SIDES = ("l", "r")
 SIGN = {"l": 1.0, "r": -1.0}     # +X is the body's left
 NAME = {"l": "left", "r": "right"}
 
-# ---------------------------------------------------------------- rotations
-
-
-def _rx(a):
-    """About +X (the body's left axis): positive tips +Y toward +Z (bends forward)."""
-    c, s, z, o = _cos(a), _sin(a), np.zeros_like(a), np.ones_like(a)
-    return np.stack([np.stack([o, z, z], -1), np.stack([z, c, -s], -1), np.stack([z, s, c], -1)], -2)
-
-
-def _ry(a):
-    """About +Y (up): positive turns +Z toward +X (turns to the left)."""
-    c, s, z, o = _cos(a), _sin(a), np.zeros_like(a), np.ones_like(a)
-    return np.stack([np.stack([c, z, s], -1), np.stack([z, o, z], -1), np.stack([-s, z, c], -1)], -2)
-
-
-def _rz(a):
-    """About +Z (forward): positive turns +X toward +Y (lifts the left side)."""
-    c, s, z, o = _cos(a), _sin(a), np.zeros_like(a), np.ones_like(a)
-    return np.stack([np.stack([c, -s, z], -1), np.stack([s, c, z], -1), np.stack([z, z, o], -1)], -2)
-
-
-def _axis_angle(axis, angle):
-    """Rodrigues: rotations by `angle` about unit `axis` (n, 3)."""
-    c, s = _cos(angle)[:, None, None], _sin(angle)[:, None, None]
-    x, y, z = axis[:, 0], axis[:, 1], axis[:, 2]
-    zero = np.zeros_like(x)
-    k = np.stack([np.stack([zero, -z, y], -1), np.stack([z, zero, -x], -1), np.stack([-y, x, zero], -1)], -2)
-    outer = axis[:, :, None] * axis[:, None, :]
-    return c * np.eye(3) + s * k + (1.0 - c) * outer
-
-
+# ---------------------------------------------------------------- numerics
+#
 # Bit-identical output for a seed. numpy picks between a SIMD and a scalar
 # loop for sin, cos, arctan2... by looking at where the arrays sit in memory
 # (an overlap check), and the two differ in the last bit: the same call gives
@@ -175,6 +148,37 @@ def _transpose(r):
 def _unit(v):
     n = _norm(v)[..., None]
     return v / np.where(n > 1e-12, n, 1.0)
+
+
+# ---------------------------------------------------------------- rotations
+
+
+def _rx(a):
+    """About +X (the body's left axis): positive tips +Y toward +Z (bends forward)."""
+    c, s, z, o = _cos(a), _sin(a), np.zeros_like(a), np.ones_like(a)
+    return np.stack([np.stack([o, z, z], -1), np.stack([z, c, -s], -1), np.stack([z, s, c], -1)], -2)
+
+
+def _ry(a):
+    """About +Y (up): positive turns +Z toward +X (turns to the left)."""
+    c, s, z, o = _cos(a), _sin(a), np.zeros_like(a), np.ones_like(a)
+    return np.stack([np.stack([c, z, s], -1), np.stack([z, o, z], -1), np.stack([-s, z, c], -1)], -2)
+
+
+def _rz(a):
+    """About +Z (forward): positive turns +X toward +Y (lifts the left side)."""
+    c, s, z, o = _cos(a), _sin(a), np.zeros_like(a), np.ones_like(a)
+    return np.stack([np.stack([c, -s, z], -1), np.stack([s, c, z], -1), np.stack([z, z, o], -1)], -2)
+
+
+def _axis_angle(axis, angle):
+    """Rodrigues: rotations by `angle` about unit `axis` (n, 3)."""
+    c, s = _cos(angle)[:, None, None], _sin(angle)[:, None, None]
+    x, y, z = axis[:, 0], axis[:, 1], axis[:, 2]
+    zero = np.zeros_like(x)
+    k = np.stack([np.stack([zero, -z, y], -1), np.stack([z, zero, -x], -1), np.stack([-y, x, zero], -1)], -2)
+    outer = axis[:, :, None] * axis[:, None, :]
+    return c * np.eye(3) + s * k + (1.0 - c) * outer
 
 
 def _swing(e, p, sign):
@@ -372,7 +376,7 @@ def _forward_kinematics(P: Pose, rng) -> np.ndarray:
         fwd = PROTRACTION * _sin(e) * _cos(p)
         shift = np.stack([-sg * GIRDLE_IN * g,
                           GIRDLE_RISE * g + SHRUG_RISE * np.clip(P.shrug[s], 0.0, 1.0),
-                          np.where(fwd > 0, fwd, 0.3 * fwd)], -1)
+                          np.where(fwd > 0, fwd, 0.3 * fwd)], -1)   # retraction (arm back) is smaller
         return base[s] + _apply(r_ch, shift)
 
     for s in SIDES:
@@ -629,7 +633,9 @@ def sit_floor(rng, n):
     P["spine_twist"] = u(-10, 10)
     for s in SIDES:
         sg = SIGN[s]
-        P.leg(s, flex=90 + P["pitch"] + u(-8, 2), abd=u(2, 15), rot=u(-20, 10), knee=u(0, 20), where=v == 0)
+        P.leg(s, flex=90 + P["pitch"], abd=8, knee=10, where=v == 0)     # IK start
+        P.foot_at(s, (sg * u(0.1, 0.3), floor, u(0.72, 0.86)), (sg * 0.2, 1.0, 0.3), frame="heading",
+                  pole_frame="heading", where=v == 0)
         P.foot_at(s, (sg * u(0.06, 0.2), floor, u(0.25, 0.45)), (sg * 0.1, 1.0, 0.4), where=v == 1)
         # cross-legged, loosely: ankles crossed in front, knees out and up. (core.limits measures
         # the knee about the hip line, so knees dropped to the floor, with the hips turned out
@@ -666,7 +672,8 @@ def kneel_one(rng, n):
     u, P = _Draw(rng, n), Pose(n)
     P["pitch"], P["roll"] = u(-5, 10), u(-4, 4)
     P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-5, 15), u(-5, 5), u(-10, 10)
-    P.leg("r", flex=P["pitch"] + u(-12, 15), abd=u(0, 10), rot=u(-10, 10), knee=u(80, 105))
+    thigh = u(-12, 15)        # the kneeling thigh's angle forward of the vertical
+    P.leg("r", flex=P["pitch"] + thigh, abd=u(0, 10), rot=u(-10, 10), knee=thigh + 90 + u(-3, 12))   # shin on the floor
     # the front ankle: on the floor the kneeling knee rests on (ankle ~3 cm above a knee's floor contact)
     P.leg("l", flex=90, abd=5, knee=90)
     P.foot_at("l", (u(0.12, 0.35), u(0.0, 0.05), u(0.3, 0.55)), (0.2, 0.3, 1.0), anchor="right_knee")
@@ -685,17 +692,24 @@ def kneel_one(rng, n):
 
 
 def kneel_both(rng, n):
-    """Both knees down: kneeling upright, sitting back on the heels, or on hands and knees."""
+    """Both knees down: kneeling upright, sitting back on the heels, or on hands and knees.
+
+    Sitting on the heels (seiza) bends the knees some 165 degrees; core.limits
+    allows 160 and MAX_HINGE keeps 155, so the pelvis sits a little high.
+    """
     u, P = _Draw(rng, n), Pose(n)
     v = u.pick(3, 3, 2)       # upright / sitting back on the heels / all fours
     P["pitch"] = np.choose(v, [u(-5, 8), u(-5, 10), u(75, 95)])
     P["roll"] = u(-4, 4)
     P["spine_flex"] = np.choose(v, [u(-8, 10), u(-5, 15), u(-15, 10)])
     P["spine_twist"], P["spine_side"] = u(-8, 8), u(-5, 5)
+    both = np.where(v == 1, u(50, 60), u(-10, 15))    # the thighs' tilt: both knees on one floor
     for s in SIDES:
         sg = SIGN[s]
-        P.leg(s, flex=P["pitch"] + u(-10, 15), abd=u(2, 10), rot=u(-10, 10), knee=u(80, 100), where=v != 1)
-        P.leg(s, flex=P["pitch"] + u(70, 90), abd=u(3, 12), rot=u(-10, 10), knee=u(143, 154), where=v == 1)
+        # the shins along the floor: the knee bends 90 degrees past the thigh's tilt
+        thigh = both + u(-2, 2)
+        knee = np.where(v == 1, thigh + 90 + u(0, 3), thigh + 90 + u(-3, 10))
+        P.leg(s, flex=P["pitch"] + thigh, abd=np.where(v == 1, u(3, 12), u(2, 10)), rot=u(-10, 10), knee=knee)
         # arms: at rest / palms together / raised / hands on the thighs; on all fours, on the floor
         k = u.pick(3, 1, 1, 2)
         _free_arm(P, s, u, where=(v != 2) & (k == 0))
@@ -788,15 +802,17 @@ def lie_side(rng, n):
     u, P = _Draw(rng, n), Pose(n)
     P["roll"] = 90 + u(-4, 4)
     P["spin"] = np.where(u.chance(0.5), 1.0, -1.0) * u(12, 35)
-    P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-5, 25), u(-10, 5), u(-10, 10)
+    # a little lateral bend: the shoulders are broader than the hips, the chest rests higher
+    P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-5, 25), u(3, 15), u(-10, 10)
     curl = u(0, 1)
     P.leg("r", flex=10 + 60 * curl + u(-10, 10), abd=u(0, 10), rot=u(-10, 10), knee=20 + 80 * curl + u(-10, 10))
     P.leg("l", flex=20 + 70 * curl + u(-10, 10), abd=-u(0, 25), rot=u(-10, 20), knee=20 + 80 * curl + u(-10, 20))
+    # the lower arm lies on the floor: its plane turns with the roll (outward is down here)
     k = u.pick(2, 2, 1)   # lower arm forward / under the head / propped on the elbow
-    P.arm("r", e=u(70, 110), p=u(-10, 20), r=u(-20, 40), elbow=u(10, 90), where=k == 0)
-    P.arm("r", e=u(150, 175), p=u(-10, 30), r=u(-20, 20), elbow=u(100, 140), where=k == 1)
-    P.arm("r", e=u(60, 90), p=u(-10, 20), r=u(0, 40), elbow=u(80, 110), where=k == 2)
     P.set("spine_side", u(15, 30), where=k == 2)    # propped up: the chest off the floor
+    P.arm("r", e=u(70, 100), p=P["spin"] + u(-10, 10), r=u(-20, 40), elbow=u(10, 90), where=k == 0)
+    P.arm("r", e=u(150, 175), p=u(-10, 30), r=u(-20, 20), elbow=u(100, 140), where=k == 1)
+    P.arm("r", e=90 - P["spine_side"] + u(-5, 5), p=90 + P["spin"], r=u(-10, 10), elbow=u(80, 110), where=k == 2)
     j = u.pick(2, 2, 1)   # upper arm along the side / in front on the floor / on the hip
     P.arm("l", e=u(5, 25), p=u(60, 110), r=u(-10, 30), elbow=u(0, 30), where=j == 0)
     P.arm("l", e=u(50, 90), p=-u(10, 40), r=u(0, 40), elbow=u(30, 90), where=j == 1)
@@ -903,24 +919,30 @@ def reach_forward(rng, n):
 
 
 def reach_down(rng, n):
-    """Reaching down: stooping from the hips, squatting to lift, a golfer's one-leg pick-up, or sideways."""
+    """Reaching down to the floor: stooping from the hips, squatting to lift, a golfer's one-leg pick-up,
+    or a suitcase at the side (knees bent, trunk leaning over)."""
     u, P = _Draw(rng, n), Pose(n)
     v = u.pick(3, 2, 1, 1)      # stoop / squat-lift / golfer's lift (left leg back) / sideways
-    P["pitch"] = np.choose(v, [u(35, 75), u(25, 45), u(55, 80), u(0, 10)])
-    P["spine_flex"] = np.choose(v, [u(15, 40), u(10, 35), u(5, 20), u(0, 20)])
-    P["spine_side"] = np.where(v == 3, -u(15, 30), u(-5, 5))
+    P["pitch"] = np.choose(v, [u(45, 80), u(25, 45), u(55, 80), u(15, 35)])
+    P["spine_flex"] = np.choose(v, [u(20, 45), u(10, 35), u(5, 20), u(0, 20)])
+    P["spine_side"] = np.where(v == 3, -u(20, 35), u(-5, 5))
     P["spine_twist"], P["roll"] = u(-10, 10), u(-4, 4)
     h = u(0.4, 0.65)
+    # the floor (ankle level) below the pelvis, and the hands going for it, or for the shins
+    floor = np.choose(v, [STANDING_ANKLE_Y + 0.02, -h, STANDING_ANKLE_Y + 0.02, -0.62])
+    reach = floor + u(0.0, 0.3)
     for s in SIDES:
         sg = SIGN[s]
         P.leg(s, flex=P["pitch"] + u(-5, 8), abd=u(2, 10), rot=u(-10, 10), knee=u(0, 25))
         P.foot_at(s, (sg * u(0.12, 0.25), -h, u(0.1, 0.3)), (sg * u(0.2, 0.6), 0.3, 1.0), where=v == 1)
         # the hands go for the floor (pulled in to what the arms reach)
         P.arm(s, e=u(40, 90), p=u(-10, 30), elbow=u(0, 20))   # IK start
-        P.arm_to(s, (sg * u(0.0, 0.2), -u(0.5, 0.85), u(0.25, 0.5)), (sg * 0.5, 0.0, -1.0),
+        P.arm_to(s, (sg * u(0.0, 0.2), reach, u(0.25, 0.5)), (sg * 0.5, 0.0, -1.0),
                  anchor="pelvis", frame="heading", where=v != 3)
     P.leg("l", flex=P["pitch"] - u(60, 85), abd=u(0, 10), knee=u(0, 20), where=v == 2)   # the leg rises behind
-    P.arm_to("r", (-u(0.3, 0.45), -u(0.6, 0.8), u(-0.05, 0.15)), (-0.3, 0.0, -1.0),
+    for s in SIDES:   # sideways (a suitcase): the knees bend deep, the trunk leans over
+        P.leg(s, flex=P["pitch"] + u(45, 70), abd=u(4, 14), rot=u(-10, 10), knee=u(70, 100), where=v == 3)
+    P.arm_to("r", (-u(0.3, 0.45), reach, u(-0.05, 0.15)), (-0.3, 0.0, -1.0),
              anchor="pelvis", frame="heading", where=v == 3)
     _free_arm(P, "l", u, where=v == 3)
     return P.build(rng)
@@ -975,7 +997,7 @@ def hands_on_hips(rng, n):
     for s in SIDES:
         sg = SIGN[s]
         P.arm(s, e=u(30, 45), p=u(90, 110))        # IK start
-        P.arm_to(s, (sg * u(0.14, 0.19), u(0.03, 0.12), u(-0.04, 0.04)), (sg, 0.0, -u(0.3, 0.8)),
+        P.arm_to(s, (sg * u(0.14, 0.19), u(0.03, 0.12), u(-0.04, 0.04)), (sg, 0.0, -u(0.2, 0.6)),
                  anchor="pelvis", frame="pelvis", where=(s == "r") | ~one)
     _free_arm(P, "l", u, where=one)
     return P.build(rng)
@@ -1024,7 +1046,7 @@ def carry_shoulder(rng, n):
     _gait(P, u, u(0, 1), u(0.6, 1.3), where=walking)
     P.shrug["r"] = u(0.4, 1.0)
     P.arm("r", e=u(100, 140), p=u(30, 70), elbow=u(110, 150))   # IK start
-    P.arm_to("r", (u(-0.05, 0.05), u(0.08, 0.16), u(-0.08, 0.06)), (-0.3, -0.2, 1.0), anchor="right_shoulder")
+    P.arm_to("r", (u(-0.05, 0.05), u(0.13, 0.2), u(-0.08, 0.06)), (-0.3, -0.2, 1.0), anchor="right_shoulder")
     k = u.pick(2, 1, 1)        # the left arm swinging or at rest / out for balance / helping on the load
     _free_arm(P, "l", u, where=(k == 0) & ~walking)
     P.arm("l", e=u(20, 45), p=u(70, 100), r=u(-20, 20), elbow=u(5, 30), where=k == 1)
@@ -1258,7 +1280,8 @@ def arabesque(rng, n):
     lean = np.maximum(leg - 42.0, 0.0) + u(3, 15)
     P["pitch"], P["spine_flex"] = 0.7 * lean, 0.3 * lean
     P["roll"], P["spine_side"], P["spine_twist"] = u(-5, 3), u(-5, 5), u(-8, 8)
-    P.leg("l", flex=P["pitch"] + u(-3, 3), abd=u(0, 5), rot=-u(20, 45), knee=np.where(u.chance(0.75), u(0, 6), u(15, 30)))
+    fondu = u.chance(0.25)                     # the standing knee bent (arabesque fondue)
+    P.leg("l", flex=P["pitch"] + u(-3, 3), abd=u(0, 5), rot=-u(20, 45), knee=np.where(fondu, u(15, 30), u(0, 6)))
     P.leg("r", flex=P["pitch"] - leg, abd=u(0, 10), rot=-u(20, 45), knee=u(0, 8))
     # first arabesque: left arm forward, right arm to the side; second: the other way; third: both forward
     k = u.pick(2, 2, 1)
@@ -1334,27 +1357,33 @@ def yoga_tree(rng, n):
     return P.build(rng)
 
 
-def _lunge(P, u, knee, length, width, yaw=(0.0, 0.0)):
-    """Left foot forward with `knee` bent, right leg long behind, feet along +Z (the mat)."""
+def _lunge(P, u, knee, back_knee, front, width, yaw=(0.0, 0.0)):
+    """Left foot `front` m ahead with `knee` bent, the right leg long behind with `back_knee`
+    bent: the back foot goes where that leg reaches the same floor. Feet along +Z (the mat)."""
     P["yaw"] = u(*yaw)
-    L, W, fwd = u(*length), u(*width), u(0.45, 0.55)
-    fx, fz = W / 2, L * fwd
+    W = u(*width)
+    fx, fz = W / 2, u(*front)
     floor = P.floor_for("l", u(*knee), fx, fz)
+    hip = P.hip("r")
+    k = np.radians(u(*back_knee))
+    reach2 = THIGH ** 2 + SHANK ** 2 + 2 * THIGH * SHANK * _cos(k)
+    behind = np.sqrt(np.maximum(reach2 - (hip[:, 1] - floor) ** 2 - (W / 2 + hip[:, 0]) ** 2, 0.01))
     P.foot_at("l", (fx, floor, fz), (0.1, 0.2, 1.0))
-    P.foot_at("r", (-W / 2, floor, -L * (1 - fwd)), (-0.3, 0.2, 1.0))
+    P.foot_at("r", (-W / 2, floor, hip[:, 2] - behind), (-0.3, 0.2, 1.0))
 
 
 def yoga_warrior1(rng, n):
-    """Warrior I: deep front knee, back leg long, hips toward the front, torso upright, arms overhead.
+    """Warrior I: deep front knee, back leg long, hips toward the front, arms overhead.
 
-    A long stance with an arched back can put the back thigh more than 45
-    degrees behind the pelvis->neck line that core.limits measures against;
-    those few are redrawn.
+    As taught (front thigh level, back leg straight, torso upright) the back
+    thigh is 50-55 degrees behind the pelvis->neck line, past core.limits' 45
+    degrees of hip extension: the torso leans up to ~15 degrees forward and
+    the front knee is a little higher, and the limits redraw the rest.
     """
     u, P = _Draw(rng, n), Pose(n)
-    P["pitch"], P["roll"] = u(-3, 6), u(-3, 3)
-    _lunge(P, u, knee=(70, 100), length=(0.85, 1.2), width=(0.1, 0.25), yaw=(-15, 0))
-    P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-8, 4), u(-4, 4), u(0, 15)
+    P["pitch"], P["roll"] = u(0, 10), u(-3, 3)
+    _lunge(P, u, knee=(60, 95), back_knee=(5, 25), front=(0.4, 0.6), width=(0.1, 0.25), yaw=(-15, 0))
+    P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-5, 5), u(-4, 4), u(0, 15)
     overhead = u.chance(0.75)
     for s in SIDES:
         P.arm(s, e=u(160, 178), p=u(0, 35), r=u(-20, 20), elbow=u(0, 15), where=overhead)
@@ -1424,7 +1453,7 @@ def taichi_bow(rng, n):
     """Bow stance: front (left) knee bent over the foot, back leg nearly straight; push, brush knee, ward off."""
     u, P = _Draw(rng, n), Pose(n)
     P["pitch"], P["roll"] = u(0, 8), u(-3, 3)
-    _lunge(P, u, knee=(45, 80), length=(0.6, 0.9), width=(0.2, 0.35), yaw=(-35, 0))
+    _lunge(P, u, knee=(45, 80), back_knee=(10, 30), front=(0.3, 0.45), width=(0.2, 0.35), yaw=(-35, 0))
     P["spine_flex"], P["spine_side"] = u(-3, 8), u(-4, 4)
     P["spine_twist"] = -P["yaw"] * u(0.3, 1.0)         # the chest turns back toward the front foot
     k = u.pick(1, 1, 1)      # double push / brush knee and push / ward off
@@ -1443,7 +1472,7 @@ def taichi_single_whip(rng, n):
     """Single whip: bow stance to the left, left palm pushing out, right arm long behind in a hook."""
     u, P = _Draw(rng, n), Pose(n)
     P["pitch"], P["roll"] = u(0, 8), u(-3, 3)
-    _lunge(P, u, knee=(40, 75), length=(0.6, 0.9), width=(0.2, 0.4), yaw=(-50, -25))
+    _lunge(P, u, knee=(40, 75), back_knee=(10, 30), front=(0.3, 0.45), width=(0.2, 0.4), yaw=(-50, -25))
     P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-3, 6), u(-4, 4), u(10, 35)
     P.arm("l", e=u(70, 95), p=u(5, 40), r=u(20, 60), elbow=u(10, 35))
     P.arm("r", e=u(75, 95), p=u(110, 140), r=u(20, 60), elbow=u(0, 15))

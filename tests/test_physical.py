@@ -161,3 +161,29 @@ def test_ik_keeps_the_knee_in_its_bending_plane():
     new_knee, new_ankle = two_bone_ik(hip, knee, ankle, np.array([0, 0.3, 0.05]), np.array([0, 0, 1.0]))
     assert math.isclose(new_knee[0], 0.0, abs_tol=1e-12) and new_knee[2] > 0  # still bends forward, in x = 0
     assert np.allclose(new_ankle, [0, 0.3, 0.05])
+
+
+def test_mean_floor_moves_both_legs_half_way():
+    joints = _bent_knee_posture(60)
+    out, floor = feet_on_floor(joints, floor="mean")
+    ankles = joints[[J["left_ankle"], J["right_ankle"]], 1]
+    assert math.isclose(floor, ankles.mean())
+    assert np.allclose(out[[J["left_ankle"], J["right_ankle"]], 1], floor, atol=1e-9)
+    assert np.array_equal(out[J["left_hip"]], joints[J["left_hip"]])
+
+
+def test_level_feet_reveal_the_camera_distance():
+    from core.environmental import distance_from_level_feet, orthographic_points
+    truth = random_postures(1, seed=8)[0]
+    for side in ("left", "right"):                       # both feet on one floor, one foot forward
+        truth[J[f"{side}_ankle"], 1] = -0.9
+    truth[J["left_ankle"], 2] += 0.3
+    distance, focal = 3.0, 900.0
+    depth = distance - truth[:, 2]
+    pts = np.stack([focal * truth[:, 0] / depth, focal * truth[:, 1] / depth], axis=1)  # image plane, V up
+    assert math.isclose(distance_from_level_feet(pts, truth), distance, rel_tol=1e-9)
+    ortho = orthographic_points(pts, truth, distance)
+    assert np.allclose(ortho, truth[:, :2] * focal / distance)
+    flat = truth.copy()
+    flat[:, 2] = 0                                        # feet at one depth: nothing to learn
+    assert distance_from_level_feet(pts, flat) is None

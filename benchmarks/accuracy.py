@@ -1,0 +1,89 @@
+"""Accuracy on real motion capture: the benchmark splits, as the paper's Tables 2 and 3.
+
+    .venv/bin/python benchmarks/accuracy.py ../shared/data/mocap [--split WALK VARIED] [--seeds 0 1 2]
+                                            [--methods paper posture] [--library builtin]
+
+Prints, per split, method and seed, a table with one column per test group
+and one overall (pivotal and reconstructed nRMSE, PA-MPJPE, depth-sign
+accuracy, failures, ms per figure) and the FEET rows (leg segments of the
+level-feet figures, with the feet-floor constraint off and on). The libraries
+are built from the mocap folder on the fly; nothing derived from it is saved
+unless --cache names a folder outside the repository.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from benchmarks.splits import split  # noqa: E402
+from core.builtin import load_builtin_library  # noqa: E402
+from core.bvh import load_clip  # noqa: E402
+from core.evaluate import evaluate, format_table, summarise  # noqa: E402
+from core.library import build_library, load_library  # noqa: E402
+from core.reconstruct import METHODS, Options  # noqa: E402
+
+ROWS = ("pivotal_nrmse", "nrmse", "pa_mpjpe_mm", "depth_sign_accuracy", "failures", "ms_per_figure")
+
+
+def library_for(name, mocap, library, cache):
+    if library == "builtin":
+        return load_builtin_library()
+    files, _ = split(name, mocap)
+    path = Path(cache) / f"{name.lower()}-step2.npz" if cache else None
+    if path and path.exists():
+        return load_library(path)
+    lib = build_library(files, step=2)
+    if path:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        lib.save(path)
+    return lib
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("mocap", help="the mocap folder (../shared/data/mocap)")
+    parser.add_argument("--split", nargs="+", default=["WALK", "VARIED"])
+    parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
+    parser.add_argument("--methods", nargs="+", default=["paper", "posture"], choices=METHODS)
+    parser.add_argument("--library", default="split", help="'split' (the split's own) or 'builtin'")
+    parser.add_argument("--cache", help="folder for built libraries (outside the repository)")
+    parser.add_argument("--quiet", action="store_true", help="only the summary lines")
+    args = parser.parse_args(argv)
+
+    summary_lines = []
+    for name in args.split:
+        library = library_for(name, args.mocap, args.library, args.cache)
+        clips = [load_clip(p) for p in split(name, args.mocap)[1]]
+        for method in args.methods:
+            per_seed = []
+            for seed in args.seeds:
+                t0 = time.perf_counter()
+                summary = summarise(evaluate(library, clips, seed=seed, options=Options.named(method)))
+                per_seed.append(summary["overall"])
+                if not args.quiet:
+                    print(f"\n## {name}, library {args.library} ({len(library)} postures), method {method}, "
+                          f"seed {seed} ({time.perf_counter() - t0:.0f} s)\n")
+                    print(format_table(summary))
+            mean = {k: float(np.mean([s[k] for s in per_seed])) for k in ROWS}
+            worst_pa = max(s["pa_mpjpe_mm"] for s in per_seed)
+            worst_sign = min(s["depth_sign_accuracy"] for s in per_seed)
+            summary_lines.append(
+                f"| {name} | {args.library} | {method} | {mean['pivotal_nrmse']:.2%} | {mean['nrmse']:.2%} | "
+                f"{mean['pa_mpjpe_mm']:.1f} (worst {worst_pa:.1f}) | {mean['depth_sign_accuracy']:.1%} "
+                f"(worst {worst_sign:.1%}) | {mean['failures']:.0f} | {mean['ms_per_figure']:.1f} |")
+    print(f"\n## Mean over seeds {' '.join(map(str, args.seeds))}\n")
+    print("| split | library | method | pivotal nRMSE | reconstructed nRMSE | PA-MPJPE mm | depth-sign accuracy "
+          "| failures | ms/figure |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    print("\n".join(summary_lines))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,425 @@
+"""The synthesised built-in library (core/synthesis.py)."""
+
+import hashlib
+import pathlib
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from core import synthesis as S
+from core.body import JOINT_INDEX as J, JOINTS, SEGMENT_NAMES, facing, mirror, normalise_facing, segment_vectors
+from core.limits import within_limits
+
+
+@pytest.fixture(scope="module")
+def lib():
+    t = time.perf_counter()
+    out = S.synthesize()
+    return out, time.perf_counter() - t
+
+
+@pytest.fixture(scope="module")
+def postures(lib):
+    return lib[0]
+
+
+def fam(postures, name):
+    return postures.joints[postures.family == name]
+
+
+def angle(a, b):
+    cos = np.sum(a * b, -1) / np.linalg.norm(a, axis=-1) / np.linalg.norm(b, axis=-1)
+    return np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+
+
+def tilt(j):
+    """The torso's angle from the vertical, degrees (0 upright, 90 horizontal)."""
+    return angle(j[:, J["neck"]] - j[:, J["pelvis"]], np.array([0.0, 1.0, 0.0]))
+
+
+def knee_bend(j, side):
+    return angle(j[:, J[f"{side}_knee"]] - j[:, J[f"{side}_hip"]], j[:, J[f"{side}_ankle"]] - j[:, J[f"{side}_knee"]])
+
+
+def hip_flexion(j, side):
+    """The thigh's angle forward of the torso's downward line (0 standing, 90 sitting)."""
+    return 180.0 - angle(j[:, J["neck"]] - j[:, J["pelvis"]], j[:, J[f"{side}_knee"]] - j[:, J[f"{side}_hip"]])
+
+
+def y(j, name):
+    return j[:, J[name], 1]
+
+
+# ---------------------------------------------------------------- the whole library
+
+
+def test_fast_and_big_enough(lib):
+    postures, seconds = lib
+    assert seconds < 10.0
+    assert len(postures) == 24000 >= 20000
+
+
+def test_shapes_and_types(postures):
+    n = len(postures)
+    assert postures.joints.shape == (n, len(JOINTS), 3)
+    assert postures.joints.dtype == np.float64
+    assert np.all(np.isfinite(postures.joints))
+    assert postures.family.shape == (n,)
+    assert postures.mirror_index.shape == (n,)
+    assert postures.FAMILIES == S.FAMILIES
+    assert set(postures.family) == set(S.FAMILIES)
+
+
+def test_every_posture_within_the_joint_limits(postures):
+    assert within_limits(postures.joints).all()
+
+
+def test_facing_normalised(postures):
+    j = postures.joints
+    assert np.all(j[:, J["pelvis"]] == 0.0)
+    np.testing.assert_allclose(facing(j), np.broadcast_to([0.0, 0.0, 1.0], (len(j), 3)), atol=1e-9)
+    # the facing is well defined: hip and shoulder lines clearly off the vertical (lying on a side too)
+    assert S.horizontal_left(j).min() >= S.MIN_LEFT
+
+
+def test_one_skeleton(postures):
+    lengths = np.linalg.norm(segment_vectors(postures.joints), axis=-1)
+    expected = np.array([S.SEGMENT_LENGTHS[name] for name in SEGMENT_NAMES])
+    np.testing.assert_allclose(lengths, np.broadcast_to(expected, lengths.shape), atol=1e-9)
+
+
+def test_every_family_covered(postures):
+    counts = postures.counts()
+    assert sum(counts.values()) == len(postures)
+    assert min(counts.values()) >= 300, counts
+    # the common poses weigh more
+    for common in ("stand", "walk", "run", "sit_chair"):
+        assert counts[common] >= 2 * counts["arabesque"]
+
+
+def test_mirror_pairs(postures):
+    m = postures.mirror_index
+    np.testing.assert_array_equal(m[m], np.arange(len(postures)))
+    assert np.all(m != np.arange(len(postures)))
+    np.testing.assert_array_equal(postures.family[m], postures.family)
+    np.testing.assert_allclose(postures.joints[m], mirror(postures.joints), atol=1e-12)
+
+
+def test_mirror_of_a_sample_has_a_close_neighbour(postures):
+    rng = np.random.default_rng(7)
+    flat = postures.joints.reshape(len(postures), -1)
+    for i in rng.choice(len(postures), 40, replace=False):
+        d = np.linalg.norm(flat - mirror(postures.joints[i]).reshape(-1), axis=1)
+        assert d.min() < 1e-9
+
+
+def test_no_duplicates(postures):
+    rounded = np.round(postures.joints.reshape(len(postures), -1), 4)
+    assert len(np.unique(rounded, axis=0)) == len(postures)
+
+
+def test_deterministic():
+    a, b = S.synthesize(3000, seed=5), S.synthesize(3000, seed=5)
+    np.testing.assert_array_equal(a.joints, b.joints)
+    np.testing.assert_array_equal(a.family, b.family)
+    c = S.synthesize(3000, seed=6)
+    np.testing.assert_array_equal(a.family, c.family)
+    assert not np.allclose(a.joints, c.joints)
+
+
+def test_deterministic_whatever_was_allocated_before():
+    """numpy's sin/cos/arctan2 pick their loop by memory layout; the output must not care."""
+    ref = S.synthesize(1200, seed=9).joints
+    for junk in (7, 1001, 33333):
+        clutter = [np.ones(junk + k) for k in range(50)]     # shift what the allocator hands out
+        np.testing.assert_array_equal(S.synthesize(1200, seed=9).joints, ref)
+        del clutter
+
+
+def test_deterministic_across_processes():
+    code = ("import hashlib; from core.synthesis import synthesize; "
+            "print(hashlib.sha256(synthesize(1200, seed=9).joints.tobytes()).hexdigest())")
+    here = hashlib.sha256(S.synthesize(1200, seed=9).joints.tobytes()).hexdigest()
+    root = pathlib.Path(__file__).resolve().parents[1]
+    for _ in range(2):
+        out = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True, check=True)
+        assert out.stdout.strip() == here
+
+
+def test_normalise_is_core_body_normalise_facing():
+    for fn in (S.stand, S.lie_side, S.taichi_single_whip, S.kick):
+        raw = fn(np.random.default_rng(3), 200)
+        np.testing.assert_allclose(S.normalise(raw), normalise_facing(raw), atol=1e-12)
+
+
+def test_counts_follow_the_request():
+    for count in (0, 2, 100, 1001, 5000):
+        out = S.synthesize(count, seed=1)
+        assert len(out) == count - count % 2
+        assert sum(S.family_counts(count).values()) == count - count % 2
+
+
+def test_bad_arguments():
+    with pytest.raises(ValueError):
+        S.synthesize(-1)
+    with pytest.raises(ValueError):
+        S.synthesize(10, seed=-3)
+
+
+@settings(max_examples=8)
+@given(seed=st.integers(0, 2**31 - 1), count=st.integers(0, 400))
+def test_any_seed_gives_a_valid_library(seed, count):
+    out = S.synthesize(count, seed=seed)
+    assert within_limits(out.joints).all()
+    assert np.all(np.isfinite(out.joints))
+    np.testing.assert_allclose(facing(out.joints)[:, 2], 1.0, atol=1e-9)
+
+
+def test_acceptable_rejects_what_the_limits_reject():
+    j = S.stand(np.random.default_rng(0), 4)
+    bent_back = j.copy()   # swing the left shank forward of the thigh: a knee bent the wrong way
+    knee = bent_back[:, J["left_knee"]]
+    bent_back[:, J["left_ankle"]] = knee + np.array([0.0, -0.3, 0.3])
+    assert S.acceptable(j).all()
+    assert not S.acceptable(bent_back).any()
+
+
+# ---------------------------------------------------------------- the skeleton's couplings
+
+
+def test_raising_the_arm_lifts_the_shoulder():
+    low, high = S.Pose(50), S.Pose(50)
+    for P, e in ((low, 20.0), (high, 170.0)):
+        for s in S.SIDES:
+            P.arm(s, e=e, p=30.0)
+    a, b = low.build(np.random.default_rng(1)), high.build(np.random.default_rng(1))
+    rise = y(b, "left_shoulder") - y(a, "left_shoulder")
+    assert np.all(rise > 0.03)
+    assert np.all(np.abs(b[:, J["left_shoulder"], 0]) < np.abs(a[:, J["left_shoulder"], 0]) + 0.005)
+
+
+def test_spine_flexes_with_the_hips():
+    P0, P1 = S.Pose(20), S.Pose(20)
+    for s in S.SIDES:
+        P1.leg(s, flex=90.0, knee=90.0)
+    a, b = P0.build(np.random.default_rng(2)), P1.build(np.random.default_rng(2))
+    gained = np.median(tilt(b) - tilt(a))
+    assert 5.0 < gained < 15.0     # a tenth of 90 degrees, give or take the jitter
+
+
+def test_standing_pose_of_the_bare_skeleton():
+    j = S.Pose(1).build(np.random.default_rng(0))
+    # all angles ~0: legs straight down, ankles at the standing height
+    assert abs(y(j, "left_ankle")[0] - S.STANDING_ANKLE_Y) < 0.03
+    assert 0.85 <= -S.STANDING_ANKLE_Y <= 0.95
+
+
+# ---------------------------------------------------------------- plausibility per family
+
+STANDING = ("stand", "contrapposto", "reach_up", "arms_raised", "arms_crossed", "hands_on_hips",
+            "point", "ballet_position")
+
+
+@pytest.mark.parametrize("name", STANDING)
+def test_standing_feet_down(postures, name):
+    j = fam(postures, name)
+    for side in ("left", "right"):
+        ankle = y(j, f"{side}_ankle")
+        assert np.all((ankle > -0.95) & (ankle < -0.8)), name     # 0.8-0.95 m below the pelvis
+    assert np.all(np.abs(y(j, "left_ankle") - y(j, "right_ankle")) < 0.08)   # a heel may lift
+    assert np.all(tilt(j) < 30.0)
+    # the feet under the body, not in front of or behind it
+    assert np.all(np.abs(j[:, [J["left_ankle"], J["right_ankle"]], 2]) < 0.3)
+
+
+def test_walking(postures):
+    j = fam(postures, "walk")
+    lowest = np.minimum(y(j, "left_ankle"), y(j, "right_ankle"))
+    assert np.all((lowest > -0.95) & (lowest < -0.8))         # always a foot on the ground
+    # arm swing coupled to the legs: the left arm goes forward with the right leg
+    arms = j[:, J["left_wrist"], 2] - j[:, J["right_wrist"], 2]
+    legs = j[:, J["right_ankle"], 2] - j[:, J["left_ankle"], 2]
+    assert np.corrcoef(arms, legs)[0, 1] > 0.6
+    # a stride, not a shuffle
+    assert np.percentile(np.abs(legs), 90) > 0.45
+
+
+def test_running(postures):
+    j = fam(postures, "run")
+    both_up = np.minimum(y(j, "left_ankle"), y(j, "right_ankle")) > S.STANDING_ANKLE_Y + 0.06
+    assert 0.1 < both_up.mean() < 0.9                     # flight phases, and stance too
+    elbows = np.concatenate([angle(j[:, J[f"{s}_wrist"]] - j[:, J[f"{s}_elbow"]],
+                                   j[:, J[f"{s}_elbow"]] - j[:, J[f"{s}_shoulder"]]) for s in ("left", "right")])
+    assert np.median(elbows) > 65                         # arms bent and pumping
+    arms = j[:, J["left_wrist"], 2] - j[:, J["right_wrist"], 2]
+    legs = j[:, J["right_knee"], 2] - j[:, J["left_knee"], 2]
+    assert np.corrcoef(arms, legs)[0, 1] > 0.6
+
+
+def test_sitting_on_a_chair(postures):
+    j = fam(postures, "sit_chair")
+    hips = np.concatenate([hip_flexion(j, s) for s in ("left", "right")])
+    knees = np.concatenate([knee_bend(j, s) for s in ("left", "right")])
+    assert 80 < np.median(hips) < 110 and 75 < np.median(knees) < 105
+    assert np.mean((hips > 55) & (hips < 130)) > 0.9
+    assert np.mean((knees > 40) & (knees < 130)) > 0.9
+    # feet on the floor of a chair 0.4-0.5 m high: ankles about half a metre below the pelvis
+    lowest = np.minimum(y(j, "left_ankle"), y(j, "right_ankle"))
+    assert np.all((lowest > -0.62) & (lowest < -0.4))
+
+
+def test_sitting_on_the_floor(postures):
+    j = fam(postures, "sit_floor")
+    lowest = np.minimum(y(j, "left_ankle"), y(j, "right_ankle"))
+    assert np.all(lowest > -0.35)                         # no leg hangs below the floor
+    assert np.median(np.maximum(hip_flexion(j, "left"), hip_flexion(j, "right"))) > 70
+
+
+def test_kneeling_on_one_knee(postures):
+    j = fam(postures, "kneel_one")
+    floor = j[:, :, 1].min(axis=1)
+    low_knee = np.minimum(y(j, "left_knee"), y(j, "right_knee"))
+    high_knee = np.maximum(y(j, "left_knee"), y(j, "right_knee"))
+    assert np.all(low_knee - floor < 0.08)                # one knee on the floor
+    assert np.all(high_knee - low_knee > 0.25)            # the other up, its foot planted
+    assert np.all(np.abs(np.maximum(y(j, "left_ankle"), y(j, "right_ankle")) - low_knee) < 0.2)
+
+
+def test_kneeling_on_both_knees(postures):
+    j = fam(postures, "kneel_both")
+    floor = j[:, :, 1].min(axis=1)
+    for side in ("left", "right"):
+        assert np.all(y(j, f"{side}_knee") - floor < 0.12)
+
+
+def test_crouching(postures):
+    j = fam(postures, "crouch")
+    lowest = np.minimum(y(j, "left_ankle"), y(j, "right_ankle"))
+    assert np.all(-lowest < 0.8)                          # the pelvis well down
+    assert np.all(np.minimum(knee_bend(j, "left"), knee_bend(j, "right")) > 50)
+
+
+@pytest.mark.parametrize("name", ["lie_supine", "lie_prone", "lie_side"])
+def test_lying(postures, name):
+    j = fam(postures, name)
+    t = tilt(j)
+    assert np.all(t > 50) and np.median(np.abs(90 - t)) < 12      # torso near horizontal
+    # nothing stands up off the floor: every joint within a body's thickness or a raised limb's reach
+    assert np.all(j[:, :, 1].max(axis=1) - j[:, :, 1].min(axis=1) < 1.0)
+
+
+def test_lying_faces(postures):
+    """Supine bodies face up, prone ones down: the chest normal (shoulder line x torso) says so."""
+    for name, sign in (("lie_supine", 1.0), ("lie_prone", -1.0)):
+        j = fam(postures, name)
+        left = j[:, J["left_shoulder"]] - j[:, J["right_shoulder"]]
+        front = np.cross(left, j[:, J["neck"]] - j[:, J["pelvis"]])   # left x up = forward
+        assert np.all(sign * front[:, 1] > 0), name
+
+
+def test_jumping_airborne(postures):
+    j = fam(postures, "jump_air")
+    for side in ("left", "right"):
+        assert np.all(y(j, f"{side}_ankle") > S.STANDING_ANKLE_Y + 0.04)
+
+
+def test_jumping_takeoff_and_landing_bend(postures):
+    for name in ("jump_takeoff", "jump_land"):
+        j = fam(postures, name)
+        bend = np.maximum(knee_bend(j, "left"), knee_bend(j, "right"))
+        assert np.median(bend) > 25, name
+
+
+def test_reaching_up(postures):
+    j = fam(postures, "reach_up")
+    top = np.maximum(y(j, "left_wrist"), y(j, "right_wrist")) - y(j, "neck")
+    assert np.all(top > 0.35)
+
+
+def test_arms_raised(postures):
+    j = fam(postures, "arms_raised")
+    top = np.maximum(y(j, "left_wrist"), y(j, "right_wrist"))
+    shoulders = np.maximum(y(j, "left_shoulder"), y(j, "right_shoulder"))
+    assert np.all(top > shoulders - 0.1)
+
+
+def test_reaching_down(postures):
+    j = fam(postures, "reach_down")
+    hand = np.minimum(y(j, "left_wrist"), y(j, "right_wrist"))
+    floor = np.minimum(y(j, "left_ankle"), y(j, "right_ankle"))
+    assert np.all(hand < -0.1)                                # below the pelvis ...
+    above = hand - floor                                      # ... and near the floor
+    assert np.all(above < 0.55) and np.median(above) < 0.3
+
+
+def test_arms_crossed(postures):
+    j = fam(postures, "arms_crossed")
+    assert np.all(j[:, J["left_wrist"], 0] < 0.05) and np.all(j[:, J["right_wrist"], 0] > -0.05)
+    assert np.all(j[:, [J["left_wrist"], J["right_wrist"]], 2] > 0.05)       # in front of the chest
+
+
+def test_hands_on_hips(postures):
+    j = fam(postures, "hands_on_hips")
+    near = [np.linalg.norm(j[:, J[f"{s}_wrist"]] - j[:, J[f"{s}_hip"]], axis=-1) < 0.25 for s in ("left", "right")]
+    assert np.all(near[0] | near[1])
+    assert np.mean(near[0] & near[1]) > 0.5
+    # elbows out to the side
+    for s, sign in (("left", 1.0), ("right", -1.0)):
+        on = near[0 if s == "left" else 1]
+        out = sign * (j[on, J[f"{s}_elbow"], 0] - j[on, J[f"{s}_shoulder"], 0])
+        assert np.all(out > -0.02) and np.median(out) > 0.04
+
+
+def test_pointing(postures):
+    j = fam(postures, "point")
+    reach = np.maximum(np.linalg.norm(j[:, J["left_wrist"]] - j[:, J["left_shoulder"]], axis=-1),
+                       np.linalg.norm(j[:, J["right_wrist"]] - j[:, J["right_shoulder"]], axis=-1))
+    assert np.all(reach > 0.5)                            # one arm out straight
+
+
+def test_carrying(postures):
+    j = fam(postures, "carry_front")
+    for s in ("left", "right"):
+        assert np.all(j[:, J[f"{s}_wrist"], 2] > 0.15)   # both hands in front
+    j = fam(postures, "carry_shoulder")
+    up = np.maximum(y(j, "left_wrist") - y(j, "left_shoulder"), y(j, "right_wrist") - y(j, "right_shoulder"))
+    assert np.all(up > 0.0)                               # a hand up at the shoulder
+
+
+def test_arabesque(postures):
+    j = fam(postures, "arabesque")
+    back = np.minimum(j[:, J["left_ankle"], 2], j[:, J["right_ankle"], 2])
+    raised = np.maximum(y(j, "left_ankle"), y(j, "right_ankle"))
+    stance = np.minimum(y(j, "left_ankle"), y(j, "right_ankle"))
+    assert np.all(back < -0.4) and np.all(raised > -0.65) and np.all(stance < -0.8)
+
+
+def test_passe_and_tree_foot_at_the_other_leg(postures):
+    for name in ("passe", "yoga_tree"):
+        j = fam(postures, name)
+        d = np.minimum(np.linalg.norm(j[:, J["left_ankle"]] - j[:, J["right_knee"]], axis=-1),
+                       np.linalg.norm(j[:, J["right_ankle"]] - j[:, J["left_knee"]], axis=-1))
+        assert np.all(d < 0.35), name
+
+
+def test_warrior_three_is_a_t(postures):
+    j = fam(postures, "yoga_warrior3")
+    assert np.all(tilt(j) > 60)
+    assert np.all(np.minimum(y(j, "left_ankle"), y(j, "right_ankle")) < -0.75)
+
+
+@pytest.mark.parametrize("name", ["yoga_warrior1", "yoga_warrior2", "taichi_bow", "taichi_single_whip", "plie",
+                                  "taichi_horse", "guard", "punch"])
+def test_stances_feet_on_one_floor(postures, name):
+    j = fam(postures, name)
+    assert np.all(np.abs(y(j, "left_ankle") - y(j, "right_ankle")) < 0.1), name   # the back heel may lift
+    assert np.median(np.maximum(knee_bend(j, "left"), knee_bend(j, "right"))) > 20, name
+
+
+def test_horse_stance_is_wide(postures):
+    j = fam(postures, "taichi_horse")
+    assert np.all(np.abs(j[:, J["left_ankle"], 0] - j[:, J["right_ankle"], 0]) > 0.45)

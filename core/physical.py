@@ -45,8 +45,8 @@ class PhysicalOptions:
     length_noise_px: float = 2.8                    # map: image-length noise of a segment, pixels
     length_noise_rel: float = 0.05                  # map: ... and relative (perspective, proportions)
     reference_spread: float = 0.25                  # map: spread of the references' depths, x l_j
-    grid: int = 81                                  # map: depth values tried per segment
-    refine: int = 6                                 # map: rounds of a 10x finer grid around the best
+    grid: int = 61                                  # map: depth values tried per segment
+    refine: int = 3                                 # map: rounds of a 10x finer grid around the best
 
 
 @dataclass
@@ -124,7 +124,7 @@ def _map_depth(joints, segment, parent, child, d2, length, s, references, weight
     use_limits = bool(ok.any())      # where no depth is within the limits, the limits cannot choose
     energy = np.where(ok | (not use_limits), energy, np.inf)
     i = int(np.argmin(energy))
-    # refine around the best grid depth: a finer grid on its neighbours, a few times over
+    # refine around the best grid depth: finer grids on its neighbours, then a parabola's vertex
     for _ in range(opts.refine):
         near = slice(max(i - 1, 0), i + 2)
         check = use_limits and not ok[near].all()   # a limit runs through the bracket
@@ -132,6 +132,14 @@ def _map_depth(joints, segment, parent, child, d2, length, s, references, weight
         energy, vecs, ok = evaluate(z, check)
         energy = np.where(ok | (not use_limits), energy, np.inf)
         i = int(np.argmin(energy))
+    if 0 < i < len(z) - 1 and np.isfinite(energy[i - 1:i + 2]).all():
+        e0, e1, e2 = energy[i - 1:i + 2]
+        curvature = e0 - 2 * e1 + e2
+        if curvature > 0:
+            z_min = z[i] + 0.5 * (e0 - e2) / curvature * (z[i + 1] - z[i])
+            e_min, v_min, ok_min = evaluate(np.array([z_min]), use_limits)
+            if e_min[0] <= e1 and (ok_min[0] or not use_limits):
+                energy, vecs, i = e_min, v_min, 0
     vec = vecs[i]
     if forced in (1, -1) and vec[2] * forced < 0:   # the user's flip: the same lean, mirrored in depth
         vec[2] = -vec[2]

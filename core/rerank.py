@@ -30,7 +30,7 @@ class RerankOptions:
     keep: int = 16                # best fits kept as references
     temperature: float = 1.0      # weight = exp(-(r - r_best) / (temperature * r_best))
     fit_on: str = "segments"      # compare "segments" (each counts once) or "joints" (shift free)
-    scale: str = "torso"          # s from the torso's beta_1 ("torso") or from the fits' scales ("fit")
+    scale: str = "fit"            # s from the fits' scales ("fit") or from the torso's beta_1 ("torso")
 
 
 @dataclass
@@ -102,7 +102,7 @@ def rerank(library, candidates: np.ndarray, points: np.ndarray, visible: np.ndar
     h = step / 2
     for _ in range(opts.turn_polish):
         t = theta[order]
-        r0, r1, r2 = (_fit(q[order], f, (t + d * h)[:, None], centre_fit)[0][:, 0] for d in (-1, 0, 1))
+        r0, r1, r2 = _fit(q[order], f, t[:, None] + np.array([-h, 0.0, h]), centre_fit)[0].T
         denom = r0 - 2 * r1 + r2
         theta[order] = t + np.clip(np.where(denom > 1e-18, 0.5 * (r0 - r2) / np.where(denom > 1e-18, denom, 1),
                                             0.0), -1, 1) * h

@@ -1,0 +1,32 @@
+"""Posture's Blender layer: gather input from the scene, call core, write back.
+
+    properties   Scene.posture, Object.posture, WindowManager.posture
+    scene        markers <-> figure, camera <-> image plane (the one conversion)
+    rigs         bone-mapping presets, the mapping table, the mannequin
+    pose         bone orientations from core's joints3d; placing the armature
+    library      the posture library inside Blender (built-in, BVH, file, Actions), cached
+    reconstruction  the Reconstruct step (shared by operators and the benchmark)
+    feet, keying helpers of steps 8 and 9
+    operators/   one module per step;  ui  the sidebar tab;  draw  the overlay
+"""
+
+import bpy
+
+from . import draw, operators, properties, ui
+
+_classes = (*properties.classes, *operators.classes, *ui.classes)
+_register_classes, _unregister_classes = bpy.utils.register_classes_factory(_classes)
+
+
+def register():
+    _register_classes()
+    properties.register_properties()
+    draw.register()
+
+
+def unregister():
+    draw.unregister()
+    properties.unregister_properties()
+    _unregister_classes()
+    from . import library
+    library.clear_cache()

@@ -1,0 +1,66 @@
+"""The skeleton over the photo: overlay lines between the markers (gpu module)."""
+
+import bpy
+
+from ..core.body import SEGMENTS
+from .physical_links import LINKS
+from .scene import joint_side, marker_objects
+
+COLOURS = {"left": (0.25, 0.6, 1.0, 1.0), "right": (1.0, 0.35, 0.25, 1.0), "centre": (1.0, 0.85, 0.2, 1.0)}
+_handle = None
+
+
+def skeleton_lines(scene):
+    """[(p0, p1, colour)] in world space for every link whose two markers are placed (plain data)."""
+    markers = marker_objects(scene)
+    out = []
+    for a, b in LINKS:
+        ma, mb = markers.get(a), markers.get(b)
+        if ma is None or mb is None or ma.posture.hidden or mb.posture.hidden:
+            continue
+        side = joint_side(b) if joint_side(b) != "centre" else joint_side(a)
+        out.append((tuple(ma.matrix_world.translation), tuple(mb.matrix_world.translation), COLOURS[side]))
+    return out
+
+
+def draw_skeleton():
+    context = bpy.context
+    scene = context.scene
+    if scene is None or not hasattr(scene, "posture"):
+        return
+    lines = skeleton_lines(scene)
+    if not lines:
+        return
+    import gpu
+    from gpu_extras.batch import batch_for_shader
+    shader = gpu.shader.from_builtin('POLYLINE_UNIFORM_COLOR')
+    region = context.region
+    size = (region.width, region.height) if region is not None else (1, 1)
+    gpu.state.blend_set('ALPHA')
+    gpu.state.depth_test_set('NONE')
+    shader.bind()
+    shader.uniform_float("viewportSize", size)
+    shader.uniform_float("lineWidth", 3.0)
+    for colour in COLOURS.values():
+        coords = [p for p0, p1, c in lines if c == colour for p in (p0, p1)]
+        if not coords:
+            continue
+        shader.uniform_float("color", colour)
+        batch_for_shader(shader, 'LINES', {"pos": coords}).draw(shader)
+    gpu.state.blend_set('NONE')
+
+
+def register():
+    global _handle
+    if _handle is None and not bpy.app.background:
+        _handle = bpy.types.SpaceView3D.draw_handler_add(draw_skeleton, (), 'WINDOW', 'POST_VIEW')
+
+
+def unregister():
+    global _handle
+    if _handle is not None:
+        bpy.types.SpaceView3D.draw_handler_remove(_handle, 'WINDOW')
+        _handle = None
+
+
+SEGMENTS = SEGMENTS

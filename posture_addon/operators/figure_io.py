@@ -1,0 +1,94 @@
+"""Step 2: figures as posture-figure/1 JSON, shared with the command line."""
+
+import os
+
+import bpy
+from bpy.props import StringProperty
+from bpy_extras.io_utils import ExportHelper, ImportHelper
+
+from ...core.errors import BadInput
+from ...core.figure import load_figure, save_figure
+from .. import scene as sc
+from ..reconstruction import target_armature
+from ..rigs import resolve_mapping, rest_segment_lengths
+from ._base import guarded
+
+
+def import_figure(context, path):
+    scene = context.scene
+    s = scene.posture
+    fig = load_figure(path)
+    width, height = fig.width, fig.height
+    if s.camera is not None and s.image_width > 0:
+        if width is not None and (round(width) != s.image_width or round(height or 0) != s.image_height):
+            raise BadInput(path, f"the figure is {width:g} x {height or 0:g} px but the reference image is "
+                                 f"{s.image_width} x {s.image_height} px")
+        width, height = s.image_width, s.image_height
+    elif width is None or height is None:
+        raise BadInput(path, "the figure has no image size and there is no reference image: load the image first")
+    image = None
+    if s.image is None and fig.image_path:
+        candidate = fig.image_path if os.path.isabs(fig.image_path) else os.path.join(
+            os.path.dirname(os.path.abspath(path)), fig.image_path)
+        if os.path.isfile(candidate):
+            try:
+                image = bpy.data.images.load(candidate, check_existing=True)
+            except RuntimeError:
+                image = None
+    # validated: now change the scene
+    if fig.camera and s.camera is None:
+        s.projection = 'PERSP'
+        s.focal_px = fig.camera["focal_px"]
+        if fig.camera.get("principal_point"):
+            s.use_principal_point = True
+            s.principal_point = fig.camera["principal_point"]
+    sc.configure_camera(scene, int(round(width)), int(round(height)))
+    if image is not None and tuple(image.size) == (int(round(width)), int(round(height))):
+        s.image = image
+    if s.image is not None:
+        sc.place_image_empty(scene, s.image)
+    sc.write_markers(scene, fig.points)
+    s.root_direction = 'AUTO' if fig.root_direction == "auto" else str(fig.root_direction)
+    s.feet_on_floor = bool(fig.feet_on_floor)
+    return f"Imported {os.path.basename(path)}"
+
+
+class POSTURE_OT_import_figure(bpy.types.Operator, ImportHelper):
+    """Import a posture-figure/1 JSON file as markers"""
+    bl_idname = "posture.import_figure"
+    bl_label = "Import Figure"
+    bl_options = {'REGISTER', 'UNDO'}
+    filename_ext = ".json"
+    filter_glob: StringProperty(default="*.json", options={'HIDDEN'})
+
+    def execute(self, context):
+        return guarded(self, import_figure, context, bpy.path.abspath(self.filepath))
+
+
+class POSTURE_OT_export_figure(bpy.types.Operator, ExportHelper):
+    """Export the markers as a posture-figure/1 JSON file (with the armature's segment lengths if one is mapped)"""
+    bl_idname = "posture.export_figure"
+    bl_label = "Export Figure"
+    filename_ext = ".json"
+    filter_glob: StringProperty(default="*.json", options={'HIDDEN'})
+
+    def execute(self, context):
+        def run():
+            lengths = None
+            try:
+                ob = target_armature(context)
+                lengths = rest_segment_lengths(ob, resolve_mapping(ob))
+            except BadInput:
+                pass
+            fig = sc.figure_from_scene(context.scene, lengths)
+            path = bpy.path.abspath(self.filepath)
+            fig.name = path
+            try:
+                save_figure(fig, path)
+            except OSError as exc:
+                raise BadInput(path, f"cannot write ({exc.strerror or exc})") from None
+            return f"Exported {os.path.basename(path)}"
+        return guarded(self, run)
+
+
+classes = (POSTURE_OT_import_figure, POSTURE_OT_export_figure)

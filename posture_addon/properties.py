@@ -1,0 +1,166 @@
+"""Settings, on the data they belong to (Rigify's habit).
+
+Scene.posture          the reference photo, its camera, the root direction, the library source
+Object.posture         per object: what a Posture helper object is (marker, image, IK helper)
+                       and, on armatures, the bone mapping and how the torso is shared
+WindowManager.posture  transient state: library size, the retrieval's candidates, the
+                       depth signs of the last reconstruction (not saved, not undone)
+"""
+
+import bpy
+from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty,
+                       FloatVectorProperty, IntProperty, PointerProperty, StringProperty)
+
+from ..core.body import ROOT_DIRECTION_NAMES, SEGMENT_NAMES
+
+# What the camera sees, in words an artist reads at a glance (CONTRACT §2).
+ROOT_DIRECTION_HELP = {
+    "front": "The person faces the camera",
+    "front-left": "Three-quarter view, the person's left side nearer the camera",
+    "left": "Left profile: the person faces image-left",
+    "back-left": "Three-quarter back view, the person's left side nearer",
+    "back": "The camera sees the person's back",
+    "back-right": "Three-quarter back view, the person's right side nearer",
+    "right": "Right profile: the person faces image-right",
+    "front-right": "Three-quarter view, the person's right side nearer the camera",
+}
+ROOT_DIRECTION_ITEMS = [("AUTO", "Auto", "Let the retrieval try all eight directions", 0)] + [
+    (str(k), name.replace("-", " ").title(), ROOT_DIRECTION_HELP[name], k)
+    for k, name in enumerate(ROOT_DIRECTION_NAMES, start=1)]
+
+RIG_PRESET_ITEMS = [
+    ("AUTO", "Auto", "Recognise the rig by its bone names"),
+    ("MANNEQUIN", "Mannequin", "The armature made by Create Mannequin"),
+    ("RIGIFY_META", "Rigify Metarig", "A Rigify metarig (spine, upper_arm.L, ...)"),
+    ("RIGIFY_RIG", "Rigify Rig (FK)", "A generated Rigify rig: the FK controls are posed"),
+    ("MIXAMO", "Mixamo", "A Mixamo rig (mixamorig:Hips, LeftArm, ...)"),
+    ("CUSTOM", "Custom", "The mapping table below, filled in by hand"),
+]
+
+
+def _is_camera(self, ob):
+    return ob.type == 'CAMERA'
+
+
+def _is_armature(self, ob):
+    return ob.type == 'ARMATURE'
+
+
+class POSTURE_PG_path(bpy.types.PropertyGroup):
+    path: StringProperty(name="Path", subtype='FILE_PATH')
+
+
+class POSTURE_PG_segment_bones(bpy.types.PropertyGroup):
+    """One row of the bone mapping: a segment of CONTRACT §1 and its bone chain."""
+    # `name` (inherited) holds the segment name
+    bones: StringProperty(
+        name="Bones",
+        description="Bone(s) of this segment, parent first, separated by commas "
+                    "(several bones share the segment, e.g. a spine of three bones for the torso)")
+
+
+class POSTURE_PG_candidate(bpy.types.PropertyGroup):
+    posture: IntProperty(name="Posture")
+    score: FloatProperty(name="Score")
+    source: StringProperty(name="Source")
+    frame: IntProperty(name="Frame")
+
+
+class POSTURE_PG_depth_sign(bpy.types.PropertyGroup):
+    # `name` holds the segment name
+    sign: IntProperty(name="Sign", description="+1: the child joint is nearer the camera; -1: farther; 0: flat")
+
+
+class POSTURE_PG_object(bpy.types.PropertyGroup):
+    role: EnumProperty(name="Role", items=[
+        ('NONE', "None", ""),
+        ('MARKER', "Marker", "A joint marker on the image plane"),
+        ('IMAGE', "Image", "The reference image in front of the reference camera"),
+        ('IK_TARGET', "IK Target", "Feet on the floor: ankle target"),
+        ('IK_POLE', "IK Pole", "Feet on the floor: knee pole target"),
+    ], default='NONE')
+    joint: StringProperty(name="Joint", description="The joint this marker stands for")
+    hidden: BoolProperty(name="Hidden", description="The joint is not visible in the photo")
+    # armatures
+    rig_preset: EnumProperty(name="Rig", items=RIG_PRESET_ITEMS, default='AUTO',
+                             description="How bones are found for the nine segments")
+    bone_map: CollectionProperty(type=POSTURE_PG_segment_bones)
+    torso_share: EnumProperty(
+        name="Torso Share",
+        items=[('RIGID', "Rigid", "The torso is one rigid segment (the paper's model): the first bone of the "
+                                  "chain takes the whole rotation, the others keep their rest pose"),
+               ('EVEN', "Even", "The rotation is spread evenly over the chain's bones, then the first bone "
+                                "corrects the chain so it ends on the reconstructed torso direction")],
+        default='RIGID')
+
+
+class POSTURE_PG_scene(bpy.types.PropertyGroup):
+    image: PointerProperty(name="Image", type=bpy.types.Image)
+    camera: PointerProperty(name="Reference Camera", type=bpy.types.Object, poll=_is_camera)
+    image_object: PointerProperty(name="Image Empty", type=bpy.types.Object)
+    image_width: IntProperty(name="Width", description="Reference image width in pixels", default=0, min=0)
+    image_height: IntProperty(name="Height", description="Reference image height in pixels", default=0, min=0)
+    projection: EnumProperty(
+        name="Projection",
+        items=[('ORTHO', "Orthographic", "Scaled orthographic camera, the paper's model (no focal length needed)"),
+               ('PERSP', "Perspective", "Perspective camera with a known focal length")],
+        default='ORTHO')
+    focal_px: FloatProperty(name="Focal Length (px)", default=1000.0, min=1.0,
+                            description="The photo's focal length in pixels (perspective only)")
+    use_principal_point: BoolProperty(name="Principal Point", default=False,
+                                      description="The photo's principal point is known (else the image centre)")
+    principal_point: FloatVectorProperty(name="Principal Point (px)", size=2, default=(0.0, 0.0))
+    image_distance: FloatProperty(name="Image Distance", default=20.0, min=0.01, unit='LENGTH',
+                                  description="Distance from the camera to the image plane")
+    plane_size: FloatProperty(name="Image Size", default=2.5, min=0.001, unit='LENGTH',
+                              description="Size of the image's longer side on the image plane (orthographic)")
+    root_direction: EnumProperty(name="Root Direction", items=ROOT_DIRECTION_ITEMS, default='1',
+                                 description="Where the camera stands around the person (CONTRACT §2)")
+    feet_on_floor: BoolProperty(name="Feet on Floor (core)", default=False,
+                                description="Apply the paper's feet-floor constraint inside the reconstruction")
+    top_k: IntProperty(name="Candidates", default=10, min=1, max=100,
+                       description="How many alternatives the retrieval lists")
+    armature: PointerProperty(name="Armature", type=bpy.types.Object, poll=_is_armature,
+                              description="The armature to pose (else the active armature)")
+    library_source: EnumProperty(
+        name="Library",
+        items=[('BUILTIN', "Built-in", "The built-in default posture library"),
+               ('FILES', "BVH Files", "BVH files and folders (and posture-positions/1 .npz files)"),
+               ('LIBRARY', "Library File", "A library saved by `python -m core build-library`"),
+               ('ACTIONS', "Actions", "The armature Actions of this .blend file")],
+        default='BUILTIN')
+    library_files: CollectionProperty(type=POSTURE_PG_path)
+    library_file: StringProperty(name="Library File", subtype='FILE_PATH')
+    library_step: IntProperty(name="Step", default=1, min=1, description="Use every N-th frame")
+    library_unit: StringProperty(name="Unit", default="",
+                                 description="BVH unit (m, cm, mm, in, or metres per unit); empty: guess")
+
+
+class POSTURE_PG_window(bpy.types.PropertyGroup):
+    library_count: IntProperty(name="Postures", default=-1)
+    library_label: StringProperty(name="Library")
+    candidates: CollectionProperty(type=POSTURE_PG_candidate)
+    candidate_index: IntProperty(name="Candidate", default=0)
+    depth_signs: CollectionProperty(type=POSTURE_PG_depth_sign)
+    result_armature: StringProperty(name="Posed Armature")
+    result_info: StringProperty(name="Result")
+    placing: BoolProperty(name="Placing Markers", default=False)
+
+
+classes = (POSTURE_PG_path, POSTURE_PG_segment_bones, POSTURE_PG_candidate, POSTURE_PG_depth_sign,
+           POSTURE_PG_object, POSTURE_PG_scene, POSTURE_PG_window)
+
+
+def register_properties():
+    bpy.types.Scene.posture = PointerProperty(type=POSTURE_PG_scene)
+    bpy.types.Object.posture = PointerProperty(type=POSTURE_PG_object)
+    bpy.types.WindowManager.posture = PointerProperty(type=POSTURE_PG_window)
+
+
+def unregister_properties():
+    del bpy.types.WindowManager.posture
+    del bpy.types.Object.posture
+    del bpy.types.Scene.posture
+
+
+SEGMENTS = SEGMENT_NAMES

@@ -1,0 +1,311 @@
+"""The scene and core's frames: ONE conversion, here.
+
+The reference camera's own axes ARE core's camera frame (CONTRACT §2, §4): a
+Blender camera looks down its local -Z with local +X = image right and local
++Y = image up, so local +Z points toward the camera, exactly core's x, y, z.
+
+The image plane is the camera-local plane z = -d (d = Scene.posture.image_distance).
+A figure pixel (u right, v down, origin top-left; CONTRACT §3) lies on it at
+
+    x = (u - cx) * k,   y = (cy - v) * k,   z = -d            (camera local)
+
+with k the plane's size of one pixel and (cx, cy) the principal point:
+  orthographic  k = ortho_scale / max(W, H), (cx, cy) = (W/2, H/2)
+  perspective   k = d / focal_px,             (cx, cy) = the principal point (default the centre)
+Back to pixels: orthographic drops z; perspective first slides the point along
+its ray from the camera onto the plane (x, y scaled by d / -z).
+
+Markers are empties parented to the camera, so moving the camera carries the
+photo and the figure with it; they are read back by projecting through the
+camera, so a marker moved off the plane (G in another view) still reads right.
+"""
+
+from __future__ import annotations
+
+import math
+
+import bpy
+import numpy as np
+from mathutils import Matrix, Vector
+
+from ..core.body import JOINTS, MIRROR_JOINT, SEGMENT_NAMES
+from ..core.errors import BadInput
+from ..core.figure import FORMAT, parse_figure
+
+COLLECTION_NAME = "Posture"
+MARKER_PREFIX = "Posture."
+CAMERA_NAME = "Posture Camera"
+IMAGE_NAME = "Posture Image"
+MARKERS = "Posture markers"          # the `where` of BadInput raised about markers
+
+
+def joint_side(name: str) -> str:
+    return "left" if name.startswith("left_") else "right" if name.startswith("right_") else "centre"
+
+
+# ------------------------------------------------------------------ the image plane
+
+class ImagePlane:
+    """Pixels <-> camera-local <-> world, for one reference camera (see module doc)."""
+
+    def __init__(self, camera, width, height, distance, focal_px=None, principal=None):
+        self.camera = camera
+        self.width, self.height = float(width), float(height)
+        self.distance = float(distance)
+        self.ortho = camera.data.type == 'ORTHO'
+        if self.ortho:
+            self.k = camera.data.ortho_scale / max(self.width, self.height)
+            self.cx, self.cy = self.width / 2.0, self.height / 2.0
+        else:
+            self.k = self.distance / float(focal_px)
+            self.cx, self.cy = principal if principal is not None else (self.width / 2.0, self.height / 2.0)
+        self.matrix = camera.matrix_world.copy()
+        self.matrix.normalize()   # no scale: the camera frame is orthonormal
+        self.matrix_inv = self.matrix.inverted()
+
+    # camera local
+    def pixels_to_local(self, uv, depth=None) -> np.ndarray:
+        uv = np.asarray(uv, dtype=np.float64)
+        d = self.distance if depth is None else depth
+        k = self.k if self.ortho else self.k * d / self.distance
+        x = (uv[..., 0] - self.cx) * k
+        y = (self.cy - uv[..., 1]) * k
+        return np.stack([x, y, np.full_like(x, -d)], axis=-1)
+
+    def local_to_pixels(self, p) -> np.ndarray:
+        p = np.asarray(p, dtype=np.float64)
+        x, y = p[..., 0], p[..., 1]
+        if not self.ortho:
+            z = np.where(np.abs(p[..., 2]) > 1e-12, -p[..., 2], 1e-12)
+            x, y = x * self.distance / z, y * self.distance / z
+        return np.stack([self.cx + x / self.k, self.cy - y / self.k], axis=-1)
+
+    # world
+    def world_to_pixels(self, point) -> np.ndarray:
+        return self.local_to_pixels(np.array(self.matrix_inv @ Vector(point)))
+
+    def pixels_to_world(self, uv, depth=None) -> Vector:
+        return self.matrix @ Vector(self.pixels_to_local(uv, depth).tolist())
+
+    def rotation(self) -> np.ndarray:
+        """World directions of core's camera axes: world_dir = R @ core_dir."""
+        return np.array(self.matrix.to_3x3())
+
+    def ray_to_pixels(self, origin, direction):
+        """Where a world ray meets the image plane, in pixels; None if it misses."""
+        o = np.array(self.matrix_inv @ Vector(origin))
+        dv = np.array(self.matrix_inv.to_3x3() @ Vector(direction))
+        return ray_plane_pixels(o, dv, self)
+
+
+def ray_plane_pixels(origin_local, direction_local, plane: ImagePlane):
+    """Plain maths of the marker click: a camera-local ray hits z = -d."""
+    dz = float(direction_local[2])
+    if abs(dz) < 1e-12:
+        return None
+    t = (-plane.distance - float(origin_local[2])) / dz
+    if t < 0:
+        return None
+    hit = np.asarray(origin_local, dtype=np.float64) + t * np.asarray(direction_local, dtype=np.float64)
+    return plane.local_to_pixels(hit)
+
+
+def image_plane(scene) -> ImagePlane:
+    """The scene's image plane; BadInput when there is no reference camera yet."""
+    s = scene.posture
+    cam = s.camera
+    if cam is None or cam.name not in scene.objects:
+        raise BadInput("Reference camera", "there is none: load a reference image or import a figure first")
+    if s.image_width <= 0 or s.image_height <= 0:
+        raise BadInput("Reference camera", "the reference image size is unknown: load a reference image")
+    principal = tuple(s.principal_point) if s.use_principal_point else None
+    return ImagePlane(cam, s.image_width, s.image_height, s.image_distance, s.focal_px, principal)
+
+
+# ------------------------------------------------------------------ camera and image
+
+def posture_collection(scene):
+    coll = bpy.data.collections.get(COLLECTION_NAME)
+    if coll is None:
+        coll = bpy.data.collections.new(COLLECTION_NAME)
+    if coll.name not in scene.collection.children:
+        scene.collection.children.link(coll)
+    return coll
+
+
+def configure_camera(scene, width, height):
+    """Make (or update) the reference camera for a W x H photo (settings from Scene.posture)."""
+    s = scene.posture
+    coll = posture_collection(scene)
+    cam = s.camera
+    if cam is None or cam.name not in scene.objects:
+        data = bpy.data.cameras.new(CAMERA_NAME)
+        cam = bpy.data.objects.new(CAMERA_NAME, data)
+        coll.objects.link(cam)
+        # level, looking along +Y like Blender's front view; the rig lands near the origin
+        cam.location = (0.0, -s.image_distance / 2.0, 1.0)
+        cam.rotation_euler = (math.pi / 2.0, 0.0, 0.0)
+        s.camera = cam
+    data = cam.data
+    data.sensor_fit = 'AUTO'
+    data.clip_start = min(0.01, s.image_distance / 100.0)
+    data.clip_end = s.image_distance * 4.0
+    longer = float(max(width, height))
+    if s.projection == 'ORTHO':
+        data.type = 'ORTHO'
+        data.ortho_scale = s.plane_size
+        data.shift_x = data.shift_y = 0.0
+    else:
+        data.type = 'PERSP'
+        data.lens = s.focal_px * data.sensor_width / longer
+        cx, cy = (tuple(s.principal_point) if s.use_principal_point else (width / 2.0, height / 2.0))
+        data.shift_x = (width / 2.0 - cx) / longer
+        data.shift_y = (cy - height / 2.0) / longer
+    s.image_width, s.image_height = int(width), int(height)
+    scene.render.resolution_x, scene.render.resolution_y = int(width), int(height)
+    scene.render.pixel_aspect_x = scene.render.pixel_aspect_y = 1.0
+    if scene.camera is None:
+        scene.camera = cam
+    return cam
+
+
+def place_image_empty(scene, image):
+    """The photo as an image empty on the image plane, parented to the camera."""
+    s = scene.posture
+    plane = image_plane(scene)
+    ob = s.image_object
+    if ob is None or ob.name not in scene.objects:
+        ob = bpy.data.objects.new(IMAGE_NAME, None)
+        posture_collection(scene).objects.link(ob)
+        s.image_object = ob
+    ob.posture.role = 'IMAGE'
+    ob.empty_display_type = 'IMAGE'
+    ob.data = image
+    ob.empty_image_offset = (-0.5, -0.5)
+    ob.empty_image_depth = 'BACK'
+    ob.parent = plane.camera
+    ob.matrix_parent_inverse = Matrix.Identity(4)
+    ob.location = plane.pixels_to_local((plane.width / 2.0, plane.height / 2.0)).tolist()
+    ob.rotation_euler = (0.0, 0.0, 0.0)
+    ob.scale = (1.0, 1.0, 1.0)
+    ob.empty_display_size = plane.k * max(plane.width, plane.height)
+    ob.hide_select = True
+    return ob
+
+
+# ------------------------------------------------------------------ markers
+
+def marker_objects(scene) -> dict:
+    """joint name -> marker object, for the markers in this scene."""
+    out = {}
+    for ob in scene.objects:
+        if ob.type == 'EMPTY' and ob.posture.role == 'MARKER' and ob.posture.joint in JOINTS:
+            out.setdefault(ob.posture.joint, ob)
+    return out
+
+
+def marker_local(ob, plane: ImagePlane) -> np.ndarray:
+    if ob.parent == plane.camera:
+        return np.array((ob.matrix_parent_inverse @ ob.matrix_basis).translation)
+    return np.array(plane.matrix_inv @ ob.matrix_world.translation)
+
+
+def read_markers(scene, plane: ImagePlane | None = None, require_all=True):
+    """(14, 2) pixels (NaN where hidden) from the markers; BadInput for missing ones."""
+    plane = plane or image_plane(scene)
+    markers = marker_objects(scene)
+    missing = [j for j in JOINTS if j not in markers]
+    if missing and require_all:
+        raise BadInput(MARKERS, f"no marker for {', '.join(missing)}: place the markers or import a figure")
+    points = np.full((len(JOINTS), 2), np.nan)
+    for i, name in enumerate(JOINTS):
+        ob = markers.get(name)
+        if ob is not None and not ob.posture.hidden:
+            points[i] = plane.local_to_pixels(marker_local(ob, plane))
+    return points
+
+
+def _style_marker(ob, plane: ImagePlane):
+    ob.empty_display_type = 'PLAIN_AXES' if ob.posture.hidden else 'SPHERE'
+    ob.empty_display_size = plane.k * max(plane.width, plane.height) * 0.012
+    ob.show_name = True
+    side = joint_side(ob.posture.joint)
+    ob.color = {"left": (0.2, 0.55, 1.0, 1.0), "right": (1.0, 0.3, 0.25, 1.0),
+                "centre": (1.0, 0.85, 0.2, 1.0)}[side]
+
+
+def marker_depth(plane: ImagePlane) -> float:
+    """Markers sit just in front of the photo."""
+    return plane.distance * 0.999
+
+
+def write_markers(scene, points, plane: ImagePlane | None = None):
+    """Create or move the 14 markers to `points` (pixels; NaN = hidden, keeps its position)."""
+    plane = plane or image_plane(scene)
+    coll = posture_collection(scene)
+    markers = marker_objects(scene)
+    for i, name in enumerate(JOINTS):
+        ob = markers.get(name)
+        if ob is None:
+            ob = bpy.data.objects.new(MARKER_PREFIX + name, None)
+            coll.objects.link(ob)
+            ob.posture.role = 'MARKER'
+            ob.posture.joint = name
+            ob.parent = plane.camera
+            ob.matrix_parent_inverse = Matrix.Identity(4)
+            ob.location = plane.pixels_to_local((plane.cx, plane.cy), marker_depth(plane)).tolist()
+        uv = points[i]
+        hidden = bool(np.isnan(uv[0]))
+        ob.posture.hidden = hidden
+        if not hidden:
+            set_marker_pixels(ob, uv, plane)
+        _style_marker(ob, plane)
+    return marker_objects(scene)
+
+
+def set_marker_pixels(ob, uv, plane: ImagePlane):
+    local = plane.pixels_to_local(uv, marker_depth(plane))
+    if ob.parent == plane.camera:
+        ob.matrix_parent_inverse = Matrix.Identity(4)
+        ob.location = local.tolist()
+    else:
+        ob.matrix_world.translation = plane.matrix @ Vector(local.tolist())
+
+
+def swapped(points) -> np.ndarray:
+    """Left and right exchanged (the commonest labelling mistake)."""
+    return np.asarray(points)[MIRROR_JOINT]
+
+
+# ------------------------------------------------------------------ figure <-> scene
+
+def root_direction_value(scene):
+    rd = scene.posture.root_direction
+    return "auto" if rd == 'AUTO' else int(rd)
+
+
+def figure_dict_from_scene(scene, segment_lengths=None, plane: ImagePlane | None = None) -> dict:
+    s = scene.posture
+    plane = plane or image_plane(scene)
+    points = read_markers(scene, plane)
+    image = {"width": s.image_width, "height": s.image_height}
+    if s.image is not None and s.image.filepath:
+        image["path"] = bpy.path.abspath(s.image.filepath)
+    data = {
+        "format": FORMAT,
+        "image": image,
+        "root_direction": root_direction_value(scene),
+        "joints": {n: (None if np.isnan(p[0]) else [float(p[0]), float(p[1])]) for n, p in zip(JOINTS, points)},
+        "feet_on_floor": bool(s.feet_on_floor),
+    }
+    if segment_lengths:
+        data["segment_lengths"] = {n: float(segment_lengths[n]) for n in SEGMENT_NAMES if n in segment_lengths}
+    if s.camera is not None and s.camera.data.type == 'PERSP':
+        data["camera"] = {"focal_px": float(s.focal_px),
+                          "principal_point": [float(plane.cx), float(plane.cy)]}
+    return data
+
+
+def figure_from_scene(scene, segment_lengths=None, plane: ImagePlane | None = None):
+    """The markers as a validated core Figure (BadInput as core rules it)."""
+    return parse_figure(figure_dict_from_scene(scene, segment_lengths, plane), MARKERS)

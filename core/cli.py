@@ -94,7 +94,7 @@ def cmd_reconstruct(args):
         try:
             fig = load_figure(path)
             result = reconstruct(fig, library, top_k=args.top_k, feet_on_floor=True if args.feet_on_floor else None,
-                                 options=Options.named(args.method))
+                                 options=Options.named(args.method), with_camera=args.with_camera)
             lines.append(result_to_dict(result, str(path)))
         except BadInput as exc:
             print(f"error: {exc}", file=sys.stderr)
@@ -121,7 +121,7 @@ def cmd_evaluate(args):
     clips = [load_clip(p) for p in test_files]
     t0 = time.perf_counter()
     records = evaluate(library, clips, seed=args.seed, every=args.every, feet_on_floor=args.feet_on_floor,
-                       options=Options.named(args.method))
+                       options=Options.named(args.method), with_camera=args.with_camera)
     summary = summarise(records)
     print(f"library: {len(library)} postures; test: {len(records)} figures from {len(clips)} clips; "
           f"seed {args.seed}; method {args.method}; {time.perf_counter() - t0:.1f} s")
@@ -129,7 +129,8 @@ def cmd_evaluate(args):
     if args.json:
         meta = {"library": list(map(str, args.library)), "test": list(map(str, args.test)), "seed": args.seed,
                 "every": args.every, "step": args.step, "feet_on_floor": args.feet_on_floor,
-                "library_postures": len(library), "method": args.method}
+                "library_postures": len(library), "method": args.method,
+                "with_camera": args.with_camera}
         write_report(args.json, summary, records, meta)
     return 0
 
@@ -190,6 +191,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--every", type=int, default=10, help="test: every N-th frame (default 10)")
     p.add_argument("--feet-on-floor", action="store_true")
     p.add_argument("--method", choices=METHODS, default="posture", help="posture (default) or paper")
+    p.add_argument("--with-camera", action="store_true",
+                   help="beyond the protocol: give each figure its true focal length and principal point")
     p.set_defaults(run=cmd_evaluate)
 
     p = sub.add_parser("demo", help="reconstruct a sample figure against the built-in library")

@@ -99,7 +99,12 @@ def distance_from_level_feet(points: np.ndarray, joints: np.ndarray, min_ratio: 
     return float(d)
 
 
-def orthographic_points(points: np.ndarray, joints: np.ndarray, distance: float) -> np.ndarray:
-    """Image-plane points as a scaled orthographic camera would see them (perspective undone about the pelvis)."""
+def orthographic_points(points: np.ndarray, joints: np.ndarray, distance: float, centre=None) -> np.ndarray:
+    """Image-plane points as a scaled orthographic camera would see them: the perspective of a camera
+    `distance` from the pelvis undone about `centre` (the principal point; by default the pelvis,
+    where a camera aimed at the person looks)."""
     pelvis = points[J["pelvis"]]
-    return pelvis + (points - pelvis) * ((distance - joints[:, 2]) / distance)[:, None]
+    centre = pelvis if centre is None else np.asarray(centre, dtype=np.float64)
+    # a joint at depth z is seen D / (D - z) times larger than at the pelvis's depth
+    shrink = ((distance - joints[:, 2]) / distance)[:, None]
+    return centre + (points - centre) * shrink

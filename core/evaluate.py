@@ -59,9 +59,14 @@ def camera_frame_truth(joints: np.ndarray, theta: float) -> np.ndarray:
     return facing_plus_z @ view_rotation(theta).T
 
 
+def focal_length(view: View, height: float) -> float:
+    """Pixels: the person's height spans `share` of the image at the camera's distance."""
+    return view.share * IMAGE_SIZE * view.distance / height
+
+
 def project(truth: np.ndarray, view: View, height: float) -> np.ndarray:
     """Perspective projection to pixels (v down) by a level camera at `distance` looking at the pelvis."""
-    focal = view.share * IMAGE_SIZE * view.distance / height
+    focal = focal_length(view, height)
     depth = view.distance - truth[:, 2]
     u = view.principal[0] + focal * truth[:, 0] / depth
     v = view.principal[1] - focal * truth[:, 1] / depth
@@ -104,8 +109,12 @@ def _score(estimate, truth, height):
 
 
 def evaluate(library, clips, seed: int = 0, every: int = 10, feet_on_floor: bool = False,
-             options: Options = Options(), progress=None) -> list[Record]:
-    """Run the protocol over test clips (objects with source, frames, joints, height)."""
+             options: Options = Options(), progress=None, with_camera: bool = False) -> list[Record]:
+    """Run the protocol over test clips (objects with source, frames, joints, height).
+
+    with_camera: give each figure its true camera (focal length and principal point), as a
+    user with the photo's EXIF data would; the contract's protocol itself does not.
+    """
     rng = np.random.default_rng(seed)
     records = []
     for clip in clips:
@@ -117,6 +126,9 @@ def evaluate(library, clips, seed: int = 0, every: int = 10, feet_on_floor: bool
             truth = camera_frame_truth(joints, view.theta)
             fig = Figure(name=f"{clip.source}#{int(clip.frames[i])}", points=project(truth, view, clip.height),
                          root_direction=view.k, width=IMAGE_SIZE, height=IMAGE_SIZE, segment_lengths=lengths)
+            if with_camera:
+                fig.camera = {"focal_px": focal_length(view, clip.height),
+                              "principal_point": view.principal.tolist()}
             ankles = truth[[J["left_ankle"], J["right_ankle"]], 1]
             level = abs(ankles[0] - ankles[1]) * 1.7 / clip.height < LEVEL_FEET_M
             t0 = time.perf_counter()

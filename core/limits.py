@@ -43,6 +43,13 @@ HIP_ROTATION_MAX = 70.0         # the thigh's turn about its own axis (with the 
 _SIDES = ("left", "right")
 
 
+def _cross(a, b):
+    """np.cross for (..., 3) arrays, without its axis shuffling (this runs in the inner loop)."""
+    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+
+
 def _unit(v):
     n = np.linalg.norm(v, axis=-1, keepdims=True)
     return v / np.where(n > 1e-12, n, 1.0)
@@ -57,7 +64,7 @@ def body_frame(joints: np.ndarray, girdle: str):
     up = _unit(joints[..., J["neck"], :] - joints[..., J["pelvis"], :])
     lateral = joints[..., J[f"left_{girdle}"], :] - joints[..., J[f"right_{girdle}"], :]
     lateral = _unit(lateral - np.sum(lateral * up, -1, keepdims=True) * up)
-    return up, lateral, np.cross(lateral, up)
+    return up, lateral, _cross(lateral, up)
 
 
 def knee_flexion(joints: np.ndarray, side: str) -> np.ndarray:
@@ -75,12 +82,12 @@ def knee_flexion(joints: np.ndarray, side: str) -> np.ndarray:
     shank = _unit(joints[..., J[f"{side}_ankle"], :] - joints[..., J[f"{side}_knee"], :])
     # swing -up onto the thigh (Rodrigues), and carry -forward with it
     down = -up
-    axis = np.cross(down, thigh)
+    axis = _cross(down, thigh)
     sin = np.linalg.norm(axis, axis=-1, keepdims=True)
     cos = np.sum(down * thigh, -1, keepdims=True)
     k = axis / np.where(sin > 1e-9, sin, 1.0)
     back = -forward
-    swung = back * cos + np.cross(k, back) * sin + k * np.sum(k * back, -1, keepdims=True) * (1 - cos)
+    swung = back * cos + _cross(k, back) * sin + k * np.sum(k * back, -1, keepdims=True) * (1 - cos)
     swung = np.where(sin > 1e-9, swung, np.where(cos > 0, back, -back))   # thigh straight down, or up
     bend = shank - np.sum(shank * thigh, -1, keepdims=True) * thigh
     angle = np.degrees(np.arccos(np.clip(np.sum(thigh * shank, -1), -1.0, 1.0)))

@@ -101,46 +101,52 @@ def _map_depth(joints, segment, parent, child, d2, length, s, references, weight
     as a mixture), over depths the joint limits allow; the image direction is
     kept exactly.
     """
-    lo, hi = -length, length
     observed = float(np.hypot(*d2)) / s
     sigma_p = np.hypot(opts.length_noise_px / s, opts.length_noise_rel * length)
     sigma_r = opts.reference_spread * length
     z_ref = references[:, child, 2] - references[:, parent, 2]
     direction = d2 / np.hypot(*d2) if np.hypot(*d2) > 0 else np.zeros(2)
 
-    def evaluate(z, check_limits=True):
+    def energy(z):
         projected = np.sqrt(np.maximum(length * length - z * z, 0.0))
-        mix = (weights[None] * np.exp(-(z[:, None] - z_ref[None]) ** 2 / (2 * sigma_r ** 2))).sum(1)
-        energy = (projected - observed) ** 2 / (2 * sigma_p ** 2) - np.log(np.maximum(mix, 1e-300))
-        vecs = np.concatenate([direction[None] * projected[:, None], z[:, None]], axis=1)
-        if not check_limits:
-            return energy, vecs, np.ones(len(z), dtype=bool)
-        trial = np.repeat(joints[None], len(z), axis=0)
-        trial[:, child] = joints[parent] + vecs
-        return energy, vecs, segment_within_limits(trial, segment)
+        mix = np.exp(-(z[:, None] - z_ref[None]) ** 2 / (2 * sigma_r ** 2)) @ weights
+        return (projected - observed) ** 2 / (2 * sigma_p ** 2) - np.log(np.maximum(mix, 1e-300))
 
-    z = np.linspace(lo, hi, opts.grid)
-    energy, vecs, ok = evaluate(z)
-    use_limits = bool(ok.any())      # where no depth is within the limits, the limits cannot choose
-    energy = np.where(ok | (not use_limits), energy, np.inf)
-    i = int(np.argmin(energy))
-    # refine around the best grid depth: finer grids on its neighbours, then a parabola's vertex
+    def vector(z):
+        return np.array([*(direction * np.sqrt(max(length * length - z * z, 0.0))), z])
+
+    def allowed(z):
+        if segment == "torso":       # the torso and the girdle offsets have no limits of their own
+            return np.ones(len(z), dtype=bool)
+        projected = np.sqrt(np.maximum(length * length - z * z, 0.0))
+        trial = np.repeat(joints[None], len(z), axis=0)
+        trial[:, child, :2] = joints[parent, :2] + direction * projected[:, None]
+        trial[:, child, 2] = joints[parent, 2] + z
+        return segment_within_limits(trial, segment)
+
+    z = np.linspace(-length, length, opts.grid)
+    e = energy(z)
+    ok = allowed(z)
+    if ok.any():                     # where no depth is within the limits, the limits cannot choose
+        e = np.where(ok, e, np.inf)
+    i = int(np.argmin(e))
+    best_valid = z[i]
+    # refine around the best grid depth (finer grids on its neighbours, then a parabola's
+    # vertex), checking the limits once at the end
     for _ in range(opts.refine):
-        near = slice(max(i - 1, 0), i + 2)
-        check = use_limits and not ok[near].all()   # a limit runs through the bracket
-        z = np.linspace(z[near][0], z[near][-1], 21)
-        energy, vecs, ok = evaluate(z, check)
-        energy = np.where(ok | (not use_limits), energy, np.inf)
-        i = int(np.argmin(energy))
-    if 0 < i < len(z) - 1 and np.isfinite(energy[i - 1:i + 2]).all():
-        e0, e1, e2 = energy[i - 1:i + 2]
-        curvature = e0 - 2 * e1 + e2
-        if curvature > 0:
-            z_min = z[i] + 0.5 * (e0 - e2) / curvature * (z[i + 1] - z[i])
-            e_min, v_min, ok_min = evaluate(np.array([z_min]), use_limits)
-            if e_min[0] <= e1 and (ok_min[0] or not use_limits):
-                energy, vecs, i = e_min, v_min, 0
-    vec = vecs[i]
+        z = np.linspace(z[max(i - 1, 0)], z[min(i + 1, len(z) - 1)], 21)
+        e = energy(z)
+        i = int(np.argmin(e))
+    z_best = z[i]
+    if 0 < i < len(z) - 1:
+        e0, e1, e2 = e[i - 1:i + 2]
+        if e0 - 2 * e1 + e2 > 0:
+            vertex = z[i] + 0.5 * (e0 - e2) / (e0 - 2 * e1 + e2) * (z[i + 1] - z[i])
+            if energy(np.array([vertex]))[0] <= e1:
+                z_best = vertex
+    if ok.any() and not allowed(np.array([z_best]))[0]:
+        z_best = best_valid
+    vec = vector(z_best)
     if forced in (1, -1) and vec[2] * forced < 0:   # the user's flip: the same lean, mirrored in depth
         vec[2] = -vec[2]
     return vec

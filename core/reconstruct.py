@@ -19,7 +19,7 @@ from .environmental import distance_from_level_feet, feet_on_floor as apply_feet
 from .errors import BadInput
 from .figure import Figure
 from .physical import PhysicalOptions, reconstruct_physical
-from .rerank import RerankOptions, rerank
+from .rerank import RerankOptions, refit_scale, rerank
 from .retrieval import RetrievalOptions, retrieve, scores
 
 RESULT_FORMAT = "posture-result/1"
@@ -33,6 +33,7 @@ class Options:
     physical: PhysicalOptions = PhysicalOptions(depth="map", beta1="references")
     feet_perspective: bool = True   # feet on the floor: first undo the perspective they reveal
     floor: str = "mean"             # the floor through the "fulcrum" ankle (paper) or the "mean" of both
+    use_camera: bool = True         # a figure's camera (focal length): undo its perspective
 
     @classmethod
     def paper(cls) -> "Options":
@@ -41,7 +42,7 @@ class Options:
         shoulders and hips at the pivotal posture's offsets."""
         return cls(RetrievalOptions(tie_break="index"), None,
                    PhysicalOptions(girdle="pivotal", depth="paper", beta1="pivotal"),
-                   feet_perspective=False, floor="fulcrum")
+                   feet_perspective=False, floor="fulcrum", use_camera=False)
 
     @classmethod
     def named(cls, method: str) -> "Options":
@@ -139,21 +140,31 @@ def reconstruct(fig: Figure, library, *, top_k: int = 10, feet_on_floor: bool | 
             scale = float(np.dot(fit.weights, fit.scale)) if candidate is None else float(fit.scale[pick])
     t1 = time.perf_counter()
 
-    phys = reconstruct_physical(plane, fig.visible, lengths, piv,
-                                replace(options.physical, depth_signs=dict(depth_signs or {})),
-                                scale=scale, references=references, weights=weights)
+    physical = replace(options.physical, depth_signs=dict(depth_signs or {}))
+
+    def rebuild_from(points, scale=scale):
+        return reconstruct_physical(points, fig.visible, lengths, piv, physical, scale=scale,
+                                    references=references, weights=weights)
+
+    phys = rebuild_from(plane)
+    feet = fig.feet_on_floor if feet_on_floor is None else feet_on_floor
+    if fig.camera and options.use_camera:
+        # a known focal length: the pelvis is f / s away; undo the perspective about the principal point
+        centre = None if fig.camera.get("principal_point") is None else \
+            pixels_to_plane(np.array(fig.camera["principal_point"]))
+        for _ in range(3):
+            distance = fig.camera["focal_px"] / phys.scale
+            points = orthographic_points(plane, phys.joints, distance, centre)
+            phys = rebuild_from(points, refit_scale(fit, points, fig.visible, rr.fit_on) if rr else None)
+    elif feet and options.feet_perspective:
+        # both feet on one floor calibrate the perspective: undo it and reconstruct again
+        for _ in range(2):
+            distance = distance_from_level_feet(plane, phys.joints)
+            if distance is None:
+                break
+            phys = rebuild_from(orthographic_points(plane, phys.joints, distance))
     joints, floor = phys.joints, None
-    if fig.feet_on_floor if feet_on_floor is None else feet_on_floor:
-        if options.feet_perspective:
-            # both feet on one floor calibrate the perspective: undo it and reconstruct again
-            for _ in range(2):
-                distance = distance_from_level_feet(plane, joints)
-                if distance is None:
-                    break
-                phys = reconstruct_physical(orthographic_points(plane, joints, distance), fig.visible, lengths,
-                                            piv, replace(options.physical, depth_signs=dict(depth_signs or {})),
-                                            scale=scale, references=references, weights=weights)
-                joints = phys.joints
+    if feet:
         joints, floor = apply_feet_on_floor(joints, options.floor)
     t2 = time.perf_counter()
 

@@ -115,3 +115,11 @@ def rerank(library, candidates: np.ndarray, points: np.ndarray, visible: np.ndar
     cam = np.stack([b[..., 0] * rot_c - b[..., 2] * rot_s, b[..., 1], b[..., 0] * rot_s + b[..., 2] * rot_c], -1)
     return Fit(cand[order], theta[order], sc[order], res[order], cam,
                _weights(res[order], opts.temperature))
+
+
+def refit_scale(fit: Fit, points: np.ndarray, visible: np.ndarray, on: str = "segments") -> float:
+    """The weighted scale of the kept fits against other image points (turns kept)."""
+    q, f, centre_fit = _fit_vectors(fit.joints, points, visible, on)
+    # fit.joints are already in their camera frames: no further turn
+    _, scale = _fit(q, f, np.zeros((len(q), 1)), centre_fit)
+    return float(np.dot(fit.weights, scale[:, 0]))

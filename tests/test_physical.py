@@ -187,3 +187,20 @@ def test_level_feet_reveal_the_camera_distance():
     flat = truth.copy()
     flat[:, 2] = 0                                        # feet at one depth: nothing to learn
     assert distance_from_level_feet(pts, flat) is None
+
+
+def test_a_known_camera_undoes_the_perspective():
+    """With the figure's focal length a close-up perspective photo is reconstructed far better
+    (not exactly: the candidates' turns and depths were fitted to the perspective image)."""
+    truth = LIBRARY.joints[9].astype(np.float64) @ view_rotation(math.radians(45)).T
+    distance, focal, centre = 2.5, 800.0, np.array([510.0, 490.0])
+    depth = distance - truth[:, 2]
+    pts = np.stack([centre[0] + focal * truth[:, 0] / depth, centre[1] - focal * truth[:, 1] / depth], axis=1)
+    lengths = {n: float(l) for n, l in zip(SEGMENT_NAMES, np.linalg.norm(segment_vectors(truth), axis=1))}
+    # the camera aimed at the pelvis: the principal point is where the pelvis projects
+    fig = Figure("persp", pts, root_direction=2, segment_lengths=lengths)
+    without = reconstruct(fig, LIBRARY, candidate=9).joints3d
+    fig.camera = {"focal_px": focal, "principal_point": centre.tolist()}
+    with_camera = reconstruct(fig, LIBRARY, candidate=9).joints3d
+    err = lambda est: np.abs(est - truth).max()
+    assert err(with_camera) < 0.15 * err(without) and err(with_camera) < 0.02

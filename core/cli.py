@@ -94,7 +94,7 @@ def cmd_reconstruct(args):
         try:
             fig = load_figure(path)
             result = reconstruct(fig, library, top_k=args.top_k, feet_on_floor=True if args.feet_on_floor else None,
-                                 options=Options.named(args.method), with_camera=args.with_camera)
+                                 options=Options.named(args.method))
             lines.append(result_to_dict(result, str(path)))
         except BadInput as exc:
             print(f"error: {exc}", file=sys.stderr)

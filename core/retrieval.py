@@ -16,6 +16,7 @@ number. `tie_break="index"` is the plain rule: the lower posture number.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -72,6 +73,43 @@ def scores(codes: np.ndarray, bins: int, alpha: np.ndarray, voting: np.ndarray, 
     return total
 
 
+_QUANTUM = 1000          # integer score units per unit of S (the fast pass)
+_CHUNK = 1 << 15
+
+
+def _integer_scores(codes, bins, a_f, voting, k, opts):
+    """round(1000 W_j S_ij) summed over segments, uint16, for every posture: the fast pass.
+
+    Equality tests on the byte codes are an order of magnitude faster than
+    table lookups, and the mask covers few codes: for each covered view and
+    bin offset, postures with that code get that cell's weight (the largest
+    over cells is kept). Each term is off by at most half a unit.
+    """
+    weights = segment_weights(*opts.weights)
+    m = opts.mask_size // 2
+    cells = [(j, (k - 1 + dy) % N_VIEWS, (int(a_f[j]) - 1 + dx) % bins + 1,
+              np.uint16(round(_QUANTUM * weights[j] * math.exp(-dx * dx / (2 * opts.sigma_bins ** 2)
+                                                                - dy * dy / (2 * opts.sigma_views ** 2)))))
+             for j in np.flatnonzero(voting) for dy in range(-m, m + 1) for dx in range(-m, m + 1)]
+    n = codes.shape[2]
+    total = np.zeros(n, dtype=np.uint16)
+    for start in range(0, n, _CHUNK):      # chunks that stay in the cache across the many passes
+        stop = min(start + _CHUNK, n)
+        part = total[start:stop]
+        best = np.empty(stop - start, dtype=np.uint16)
+        hit = np.empty(stop - start, dtype=np.uint16)
+        eq = np.empty(stop - start, dtype=bool)
+        for i, (j, view, code, value) in enumerate(cells):
+            if i == 0 or cells[i - 1][0] != j:
+                best[:] = 0
+            np.equal(codes[j, view, start:stop], code, out=eq)
+            np.multiply(eq, value, out=hit)
+            np.maximum(best, hit, out=best)
+            if i == len(cells) - 1 or cells[i + 1][0] != j:
+                part += best
+    return total
+
+
 def angle_error(unit_vectors: np.ndarray, alpha: np.ndarray, voting: np.ndarray, k: int,
                 opts: RetrievalOptions) -> np.ndarray:
     """Weighted squared difference of exact image angles at view k (the tie-break)."""
@@ -83,12 +121,18 @@ def angle_error(unit_vectors: np.ndarray, alpha: np.ndarray, voting: np.ndarray,
 
 
 def _ranked(library, alpha, voting, k, top_k, opts):
-    s = scores(library.codes, library.bins, alpha, voting, k, opts)
-    n = len(s)
+    n = len(library)
     top_k = min(top_k, n)
+    # the fast integer pass, then exact scores for every posture that can still be in the top K:
+    # with each of <= 9 terms off by <= 1/2 unit, those are within 9 units of the K-th best
+    fast = _integer_scores(library.codes, library.bins, quantise(alpha, library.bins), voting, k, opts)
+    near = np.flatnonzero(fast >= int(np.partition(fast, n - top_k)[n - top_k]) - 9)
+    exact = scores(library.codes[:, :, near], library.bins, alpha, voting, k, opts)
     # every posture scoring at least the k-th best is in the pool, ties included
-    kth = np.partition(s, n - top_k)[n - top_k]
-    pool = np.flatnonzero(s >= kth)
+    kth = np.partition(exact, len(near) - top_k)[len(near) - top_k]
+    pool = near[exact >= kth]
+    s = np.zeros(n, dtype=np.float32)
+    s[pool] = exact[exact >= kth]
     if opts.tie_break == "angle":
         err = angle_error(library.unit_vectors[pool], alpha, voting, k, opts)
         order = np.lexsort((pool, err, -s[pool]))

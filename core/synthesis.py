@@ -119,7 +119,7 @@ def _stable(ufunc):
 
 
 _sin, _cos, _exp = _stable(np.sin), _stable(np.cos), _stable(np.exp)
-_arccos, _arctan2 = _stable(np.arccos), _stable(np.arctan2)
+_arccos, _arcsin, _arctan2 = _stable(np.arccos), _stable(np.arcsin), _stable(np.arctan2)
 
 
 def _dot(a, b):
@@ -461,35 +461,277 @@ def _free_arm(P, s, u, where=None):
              anchor="pelvis", frame="pelvis", where=_both(where, k == 3))
 
 
-# Normal walking at ~1.3 m/s, % of the cycle from heel strike -> degrees
-# (the textbook sagittal curves, after Winter 1991 and Perry 1992).
-_GAIT_PCT = np.array([0, 10, 20, 30, 40, 50, 55, 60, 65, 70, 75, 80, 85, 90, 95, 100]) / 100.0
-_GAIT_HIP = np.array([22, 20, 12, 5, -3, -10, -11, -6, 3, 10, 16, 20, 23, 25, 24, 22], dtype=float)
-_GAIT_KNEE = np.array([5, 15, 16, 9, 5, 8, 15, 35, 50, 60, 57, 45, 30, 15, 7, 5], dtype=float)
+# ---------------------------------------------------------------- gait
+#
+# Walking after the normative sagittal curves of Winter ("The Biomechanics and
+# Motor Control of Human Gait", 1991) and Perry ("Gait Analysis", 1992) at a
+# natural ~1.3 m/s: % of the cycle from heel strike -> the thigh's angle
+# forward of the vertical (the hip's flexion, +30 at heel strike to -10 at toe
+# off, less the pelvis's ~8 degrees of anterior tilt) and the knee's flexion
+# (5 at heel strike, the loading-response bend of ~18, nearly straight in
+# terminal stance, ~38 at toe off at 60 %, ~62 in mid swing).
+_WALK_PCT = np.array([0, 5, 10, 15, 20, 30, 40, 50, 55, 60, 65, 70, 75, 80, 85, 90, 95, 100]) / 100.0
+_WALK_THIGH = np.array([22, 21, 19, 16, 12, 4, -4, -11, -13, -10, -3, 6, 14, 20, 24, 25, 24, 22], dtype=float)
+_WALK_KNEE = np.array([4, 10, 16, 18, 16, 9, 5, 13, 24, 38, 52, 61, 62, 55, 40, 22, 8, 4], dtype=float)
+_WALK_STANCE = 0.60           # toe off in the table above
+_WALK_THIGH_MEAN = 8.3        # the table's mean over the cycle
+_WALK_THIGH_HALF = 19.0       # ... and half its range
+
+# Stair walking, after McFadyen & Winter (1988): the leading thigh lifted to
+# the step above (~60 degrees, knee ~60), pulled up over it; going down, the
+# leading leg reaches down nearly straight and the stance knee lowers the body
+# to ~90 degrees. Stance is ~62 % of the cycle both ways.
+_STAIR_PCT = np.array([0, 10, 20, 30, 40, 50, 60, 65, 70, 80, 90, 100]) / 100.0
+_UP_THIGH = np.array([58, 52, 40, 27, 15, 6, 3, 10, 28, 52, 62, 58], dtype=float)
+_UP_KNEE = np.array([62, 55, 40, 24, 12, 8, 15, 38, 70, 95, 85, 62], dtype=float)
+_DOWN_THIGH = np.array([14, 12, 10, 9, 12, 17, 24, 28, 32, 33, 25, 14], dtype=float)
+_DOWN_KNEE = np.array([8, 22, 32, 38, 50, 68, 85, 92, 95, 80, 35, 8], dtype=float)
+
+
+def _rows_interp(phase, times, values, smooth=False):
+    """Per-posture key frames: times and values (n, K), times rising from 0 to 1; the value at `phase`."""
+    n, k = values.shape
+    rows = np.arange(n)
+    i = np.clip((phase[:, None] >= times).sum(1) - 1, 0, k - 2)
+    t0, t1 = times[rows, i], times[rows, i + 1]
+    w = np.clip((phase - t0) / np.maximum(t1 - t0, 1e-9), 0.0, 1.0)
+    if smooth:
+        w = w * w * (3.0 - 2.0 * w)
+    return values[rows, i] * (1.0 - w) + values[rows, i + 1] * w
+
+
+def _stance_warp(phase, stance, table_stance):
+    """Stretch a table whose toe off is at `table_stance` to toe off at `stance`."""
+    return np.where(phase < stance, table_stance * phase / stance,
+                    table_stance + (1.0 - table_stance) * (phase - stance) / (1.0 - stance))
+
+
+def _aim_leg(P, s, thigh, heading=0.0, out=0.0, rot=0.0, knee=0.0, where=None):
+    """Leg s with its thigh `thigh` degrees forward of the vertical in the direction `heading`
+    (degrees from straight ahead toward the left) and tilted `out` degrees outward across it,
+    whatever the pelvis's yaw, pitch and roll: the legs of a gait swing along the direction of
+    travel while the pelvis turns and tips above them. Hip rotation and knee flexion as in P.leg;
+    set the pelvis first."""
+    n, sg = P.n, SIGN[s]
+    th, hd, al = (np.radians(np.broadcast_to(np.asarray(v, dtype=np.float64), (n,))) for v in (thigh, heading, out))
+    f, o, sh, ch = _sin(th), sg * _sin(al), _sin(hd), _cos(hd)
+    hx, hz = f * sh + o * ch, f * ch - o * sh
+    d = np.stack([hx, -np.sqrt(np.maximum(1.0 - hx * hx - hz * hz, 0.0)), hz], -1)
+    r = _pelvis_rotation({k: np.radians(P.a[k]) for k in ("yaw", "pitch", "roll", "spin")})
+    local = _apply(_transpose(r), d)
+    abd = np.degrees(_arcsin(np.clip(sg * local[:, 0], -1.0, 1.0)))
+    flex = np.degrees(_arctan2(local[:, 2], -local[:, 1]))
+    P.leg(s, flex=flex, abd=abd, rot=rot, knee=knee, where=where)
+
+
+def _out_for(x, s, height=0.84):
+    """The outward tilt (degrees) that puts leg s's ankle at x (m, +left) below the pelvis."""
+    return np.degrees(_arctan2(SIGN[s] * x - HIP_HALF, np.broadcast_to(height, np.shape(x))))
+
+
+def _walk_gait(P, u, phase, speed, where=None, lean=None, heading=None, rot=None, rough=None, crouch=0.0,
+               backward=False, pelvis=1.0, bank=0.0):
+    """Walking legs and pelvis at `speed` m/s; returns each thigh's angle and the swing (-1..1) of
+    the thigh, the arms' cue.
+
+    phase 0 is the right heel strike, the left leg half a cycle behind. Faster walking takes
+    longer steps (a wider hip excursion), bends the knee more in loading response and spends less
+    of the cycle in stance. The pelvis turns toward the leading leg (+-4 degrees at 1.3 m/s),
+    drops on the swing side (+-4) and tips forward twice a cycle; the chest turns against it and
+    sways a little over the stance leg. heading: each leg's direction of travel (degrees, toward
+    the left); backward: the cycle run in reverse, as people walk backward, with shorter hip
+    extension and softer knees; crouch: extra knee flexion (an athlete's low gait); bank: the
+    pelvis tipped toward the left (leaning into a turn).
+    """
+    n = P.n
+    sf = (np.broadcast_to(speed, (n,)) - 1.3) / 0.6
+    stance = _WALK_STANCE - 0.03 * sf + u(-0.02, 0.02)
+    a_hip = (1.0 + 0.2 * sf) * u(0.8, 1.2)
+    a_load = np.maximum(1.0 + 0.45 * sf, 0.35) * u(0.8, 1.2)
+    a_swing = (1.0 + 0.07 * sf) * u(0.92, 1.06)
+    mean = u(4, 11) + 0.5 * crouch
+    soft = u(-2, 5)                       # some walk with straighter knees than others
+    lag = u(-0.03, 0.08)                  # the arm's swing trails the leg's a little
+    lean = u(-1, 6) + 2.0 * np.maximum(sf, -0.5) if lean is None else lean
+    heading = {s: 0.0 for s in SIDES} if heading is None else heading
+    rot = {s: u(-10, 4) for s in SIDES} if rot is None else rot
+    rough = np.zeros(n, bool) if rough is None else rough
+    # the pelvis and the chest
+    turn_a = np.maximum(4.0 + 2.5 * sf, 1.5) * u(0.7, 1.3) * pelvis
+    drop_a = np.maximum(4.0 + 1.5 * sf, 1.5) * u(0.7, 1.3) * pelvis
+    c1 = _cos(2 * np.pi * phase)
+    roll = -drop_a * _sin(2 * np.pi * (phase + 0.08)) * (-1.0 if backward else 1.0) + bank
+    P.set("yaw", turn_a * c1, where)
+    P.set("pitch", lean + 1.5 * _cos(4 * np.pi * (phase - 0.45)), where)
+    P.set("roll", roll, where)
+    P.set("spine_twist", -turn_a * u(1.3, 1.8) * c1 + u(-3, 3), where)
+    P.set("spine_side", 1.2 * (roll - bank) + u(-2, 2), where)
+    P.set("spine_flex", u(-3, 4), where)
+    thigh, swing = {}, {}
+    for s, off in (("r", 0.0), ("l", 0.5)):
+        ph = (phase + off) % 1.0
+        t = _stance_warp(1.0 - ph if backward else ph, stance, _WALK_STANCE)
+        T, K = np.interp(t, _WALK_PCT, _WALK_THIGH), np.interp(t, _WALK_PCT, _WALK_KNEE)
+        # the opposite arm is most forward about this leg's heel strike
+        swing[s] = _cos(2 * np.pi * (t - lag))
+        th = mean + a_hip * (0.8 if backward else 1.0) * (T - _WALK_THIGH_MEAN)
+        kn = 4.0 + (K - 4.0) * np.where(t < 0.42, a_load, a_swing) + soft * (t < _WALK_STANCE)
+        if backward:
+            th = th + 3.0
+            kn = kn + u(2, 10) * (t < _WALK_STANCE)
+        # uneven ground: the stance knee softer, the swing foot lifted higher
+        kn = kn + rough * (u(0, 7) + u(0, 15) * _bump(t, 0.72, 0.1))
+        th = th + rough * u(0, 8) * _bump(t, 0.85, 0.1)
+        kn = kn + crouch
+        thigh[s] = th
+        _aim_leg(P, s, th, heading[s], u(-4, 1), rot[s], kn, where)
+    return thigh, swing
+
+
+def _swing_arms(P, u, swing, amp, where=None, mean=None, elbow=None, bend=None, abd=(3, 18)):
+    """Arms swinging with the opposite legs: swing[s] is leg s's (-1 back .. 1 forward). The arm
+    swings mostly behind the trunk's line (Murray 1967: ~-20..+8 at a normal walk) and the elbow
+    bends more on the forward swing."""
+    mean = u(-9, -2) if mean is None else mean
+    elbow = u(8, 20) if elbow is None else elbow
+    bend = u(10, 25) if bend is None else bend
+    for s, other in (("l", "r"), ("r", "l")):
+        c = swing[other]
+        P.arm_fa(s, flex=mean + amp * c, abd=u(*abd), r=u(0, 30), elbow=elbow + bend * 0.5 * (1.0 + c),
+                 where=where)
+
+
+def _walk_arm_carriage(P, u, swing, speed, where=None):
+    """How people carry their arms walking: swinging, barely swinging, one hand busy (a phone, a bag,
+    a pocket), or both (pockets, behind the back, folded)."""
+    sf = (speed - 1.3) / 0.6
+    amp = np.maximum(14.0 + 8.0 * sf, 5.0) * u(0.6, 1.4)
+    k = u.pick(7, 2, 3, 1)     # swing / barely / the right hand busy / both hands busy
+    _swing_arms(P, u, swing, amp, where=_both(where, k <= 2), bend=np.maximum(10.0 + 8.0 * sf, 3.0) * u(0.7, 1.4))
+    _swing_arms(P, u, swing, amp * u(0.15, 0.4), where=_both(where, k == 1), bend=u(3, 10))
+    busy = u.pick(2, 2, 2, 1)  # phone in front / bag in the hand / hand in the pocket / a cup in front
+    r_busy = _both(where, k == 2)
+    P.arm("r", e=u(20, 40), p=u(10, 40), elbow=u(70, 100), where=r_busy)      # IK start
+    P.arm_to("r", (-u(0.05, 0.15), -u(0.25, 0.35), u(0.22, 0.32)), (-0.5, -1.0, 0.0), where=r_busy & (busy == 0))
+    P.arm("r", e=u(8, 18), p=u(70, 100), r=u(-10, 10), elbow=u(0, 10), where=r_busy & (busy == 1))
+    P.arm_to("r", (-u(0.15, 0.19), u(-0.06, 0.0), u(0.03, 0.08)), (-1.0, 0.0, -0.4),
+             anchor="pelvis", frame="pelvis", where=r_busy & (busy == 2))
+    P.arm_to("r", (-u(0.12, 0.22), -u(0.3, 0.4), u(0.2, 0.3)), (-1.0, -0.6, -0.2), where=r_busy & (busy == 3))
+    both = _both(where, k == 3)
+    style = u.pick(2, 1, 1)     # pockets / behind the back / folded
+    for s in SIDES:
+        sg = SIGN[s]
+        P.arm(s, e=u(10, 25), p=u(40, 90), elbow=u(30, 60), where=both)     # IK start
+        P.arm_to(s, (sg * u(0.15, 0.19), u(-0.06, 0.0), u(0.03, 0.08)), (sg, 0.0, -0.4),
+                 anchor="pelvis", frame="pelvis", where=both & (style == 0))
+        P.arm_to(s, (sg * u(0.01, 0.05), u(-0.02, 0.1), -u(0.14, 0.17)), (sg, 0.0, -0.8),
+                 anchor="pelvis", frame="pelvis", where=both & (style == 1))
+        P.arm_to(s, (-sg * u(0.04, 0.13), -u(0.24, 0.32), u(0.13, 0.2)), (sg, -0.8, -0.1),
+                 where=both & (style == 2))
 
 
 def _gait(P, u, phase, speed, where=None):
-    """Walking legs, pelvis and arm swing at `speed` m/s.
+    """Walking legs and pelvis with the arms swinging (families add what the hands hold)."""
+    pitch = P["pitch"].copy()
+    thigh, swing = _walk_gait(P, u, phase, speed, where=where, lean=pitch)
+    amp = np.maximum(14.0 + 8.0 * (speed - 1.3) / 0.6, 5.0) * u(0.6, 1.4)
+    _swing_arms(P, u, swing, amp, where=where)
+    return thigh, swing
 
-    phase 0 is the right heel strike; the left leg runs half a cycle behind, and
-    each arm swings with the opposite leg. Faster walking swings wider.
+
+def _run_gait(P, u, phase, b, where=None, lean=None):
+    """Running legs and pelvis, b from a jog (0, ~3 m/s) to a sprint (1); returns the thighs' swing.
+
+    After Novacheck (1998): stance 40 % of the cycle jogging, ~25 % sprinting, with two flight
+    phases; the thigh lands ~25 degrees forward, leaves ~10-20 behind and swings up to 40
+    (jog) .. 70 (sprint); the knee lands at ~20, bends ~40 in stance, and folds to 90 .. 130 in
+    the swing. The trunk leans into the run, more the faster.
     """
-    amp = speed / 1.3                      # 1.3 m/s is a normal walk
-    hip, flex = {}, {}
-    for s, off in (("r", 0.0), ("l", 0.5)):
-        ph = (phase + off) % 1.0
-        hip[s] = 6.0 + amp * (np.interp(ph, _GAIT_PCT, _GAIT_HIP) - 6.0)
-        knee = np.interp(ph, _GAIT_PCT, _GAIT_KNEE) * (0.85 + 0.15 * amp)
-        P.leg(s, flex=hip[s] + P["pitch"], abd=u(1, 5), rot=u(-5, 12), knee=knee, where=where)
-    # the pelvis turns toward the forward leg and drops on the swing side;
-    # the shoulders counter-rotate
-    P.set("yaw", 0.15 * (hip["r"] - hip["l"]), where)
-    P.set("roll", -4.0 * amp * _sin(2 * np.pi * phase), where)
-    P.set("spine_twist", -0.25 * (hip["r"] - hip["l"]) + u(-3, 3), where)
+    n = P.n
+    st = 0.40 - 0.16 * b + u(-0.03, 0.03)
+    land, off, top = 22 + 8 * b + u(-4, 4), -(9 + 10 * b) + u(-4, 4), 38 + 32 * b + u(-5, 5)
+    k_land, k_mid, k_off = u(12, 24), 40 + u(-6, 6), u(15, 28)
+    k_top = np.minimum(88 + 40 * b + u(-10, 10), 148.0)
+    lean = u(3, 8) + 8 * b if lean is None else lean
+    ones, zeros = np.ones(n), np.zeros(n)
+    c1 = _cos(2 * np.pi * phase)
+    turn_a, drop_a = u(2, 6), u(3, 7)
+    P.set("yaw", turn_a * c1, where)
+    P.set("pitch", lean + 1.5 * _cos(4 * np.pi * (phase - 0.2)), where)
+    roll = -drop_a * _sin(2 * np.pi * (phase + 0.05))
+    P.set("roll", roll, where)
+    P.set("spine_twist", -turn_a * u(1.5, 2.5) * c1 + u(-3, 3), where)
+    P.set("spine_side", roll + u(-3, 3), where)
+    P.set("spine_flex", u(0, 6) + 3 * b, where)
+    swing = {}
+    for s, ph_off in (("r", 0.0), ("l", 0.5)):
+        ph = (phase + ph_off) % 1.0
+        th = _rows_interp(ph, np.stack([zeros, st, 0.85 * ones, ones], -1),
+                          np.stack([land, off, top, land], -1), smooth=True)
+        kn = _rows_interp(ph, np.stack([zeros, 0.45 * st, st, st + 0.42 * (1 - st), 0.93 * ones, ones], -1),
+                          np.stack([k_land, k_mid, k_off, k_top, k_land + 8, k_land], -1), smooth=True)
+        swing[s] = (th - 0.5 * (top + off)) / (0.5 * (top - off))
+        _aim_leg(P, s, th, 0.0, u(-3, 2), u(-8, 6), kn, where)
+    return swing
+
+
+def _run_arms(P, u, swing, b, where=None):
+    """Running arms: bent ~90 degrees, pumping with the opposite legs, wider the faster."""
+    amp = (25 + 20 * b) * u(0.8, 1.2)
+    mean, el = u(-12, 0), u(70, 100) - 5 * b
     for s, other in (("l", "r"), ("r", "l")):
-        flex[s] = 4.0 + 0.8 * amp * (hip[other] - 6.0)
-        P.arm_fa(s, flex=flex[s], abd=u(4, 12), r=u(0, 30), elbow=u(10, 20) + 0.6 * np.maximum(flex[s], 0) * amp,
-                 where=where)
+        c = swing[other]
+        P.arm_fa(s, flex=mean + amp * c, abd=u(8, 20), r=u(10, 40), elbow=el + 12 * c, where=where)
+
+
+def _side_gait(P, u, phase, where=None, low=None, cross=None):
+    """Side-stepping to the left (the mirror steps right): the left foot steps out, the right closes
+    up to it (or crosses over, in front or behind, as in a carioca). Returns the legs' lateral swing."""
+    n = P.n
+    low = np.zeros(n, bool) if low is None else low
+    cross = np.zeros(n, bool) if cross is None else cross
+    ones, zeros = np.ones(n), np.zeros(n)
+    W, c = u(0.45, 0.75), u(0.12, 0.22)
+    knee = np.where(low, u(25, 55), u(5, 20))
+    P.set("pitch", np.where(low, u(10, 30), u(0, 8)), where)
+    P.set("roll", u(-3, 3), where)
+    P.set("spine_flex", u(-3, 6), where)
+    P.set("spine_side", u(-4, 4), where)
+    # ankles across the body (m, +left), relative to the moving pelvis
+    close = np.where(cross, u(0.05, 0.2), -c / 2)          # where the right foot lands
+    x_l = _rows_interp(phase, np.stack([zeros, 0.6 * ones, ones], -1),
+                       np.stack([W / 2, c / 2 - 0.03, W / 2], -1))
+    x_r = _rows_interp(phase, np.stack([zeros, 0.1 * ones, 0.45 * ones, ones], -1),
+                       np.stack([-W / 2, -W / 2 - 0.03, close, -W / 2], -1))
+    front = u.chance(0.5)                                   # crossing in front or behind
+    thigh_r = np.where(cross, np.where(front, 1.0, -1.0) * u(10, 22) * _bump(phase, 0.45, 0.25), 0.0)
+    P.set("yaw", np.where(cross, -np.where(front, 1.0, -1.0) * u(8, 20) * _bump(phase, 0.45, 0.3), u(-4, 4)),
+          where)
+    P.set("spine_twist", -0.8 * P["yaw"] + u(-4, 4), where)
+    h = 0.86 - np.radians(knee) * 0.15
+    lift_l = u(15, 35) * _bump(phase, 0.8, 0.1)
+    lift_r = u(15, 35) * _bump(phase, 0.27, 0.1)
+    _aim_leg(P, "l", 0.45 * knee + 0.5 * lift_l + u(-3, 3), 0.0, _out_for(x_l, "l", h), u(-15, 5),
+             knee + lift_l, where)
+    _aim_leg(P, "r", 0.45 * knee + 0.5 * lift_r + thigh_r, 0.0, _out_for(x_r, "r", h), u(-15, 5),
+             knee + lift_r, where)
+    return {"l": (x_l - W / 4) / (W / 4), "r": (x_r + W / 4) / (W / 4)}
+
+
+def _athletic_stance(P, u, where=None):
+    """Ready position: feet wide, knees bent, hips back, the trunk leaning forward."""
+    P.set("pitch", u(10, 35), where)
+    P.set("roll", u(-4, 4), where)
+    P.set("yaw", u(-10, 10), where)
+    P.set("spine_flex", u(0, 12), where)
+    P.set("spine_side", u(-5, 5), where)
+    P.set("spine_twist", u(-10, 10), where)
+    half, knee = u(0.18, 0.32), u(20, 60)
+    stagger = u(-0.12, 0.12)
+    for s in SIDES:
+        sg = SIGN[s]
+        P.foot_at(s, (sg * half, P.floor_for("l", knee, half, stagger), sg * stagger + u(-0.03, 0.03)),
+                  (sg * u(0.2, 0.6), 0.2, 1.0), where=where)
 
 
 # ---------------------------------------------------------------- the families
@@ -538,42 +780,108 @@ def contrapposto(rng, n):
     return P.build(rng)
 
 
-def walk(rng, n):
-    """A walking cycle at 0.7 (stroll) to 2.0 m/s (brisk), arms swinging with the legs."""
+def idle(rng, n):
+    """Standing about: the weight shifted onto the left leg, looking round, a small step, fidgeting."""
     u, P = _Draw(rng, n), Pose(n)
-    speed = u(0.7, 2.0)
-    P["pitch"] = u(-2, 3) + 2.0 * speed
-    P["spine_flex"], P["spine_side"] = u(-3, 5), u(-3, 3)
-    _gait(P, u, u(0, 1), speed)
+    v = u.pick(3, 3, 2)           # weight shift / looking round (feet stay, the body turns) / a small step
+    P["pitch"], P["spine_flex"], P["spine_side"] = u(-3, 4), u(-5, 8), u(-4, 4)
+    # weight over the left foot: the pelvis shifted left, the unloaded right hip lower, its knee easy
+    shift = np.where(v == 0, u(0.03, 0.12), u(-0.03, 0.03))
+    half = u(0.06, 0.16)
+    P["roll"] = np.where(v == 0, u(1, 5), u(-3, 3))
+    P["yaw"] = np.where(v == 1, u(5, 25), u(-5, 5))
+    P["spine_twist"] = np.where(v == 1, u(10, 40), u(-8, 8))
+    step = u.pick(1, 1, 1)        # the right foot forward / back / out to the side
+    for s in SIDES:
+        sg = SIGN[s]
+        free = s == "r"
+        knee = np.where(free & (v == 0), u(5, 25), u(0, 8))
+        thigh = np.where((v == 2) & free, np.choose(step, [u(10, 25), -u(8, 18), u(-3, 3)]), u(-3, 4))
+        x = sg * half - shift + np.where((v == 2) & free & (step == 2), -u(0.1, 0.2), 0.0)
+        _aim_leg(P, s, thigh + 0.4 * knee, 0.0, _out_for(x, s), sg * P["yaw"] * u(0.5, 1.0), knee)
+    k = u.pick(4, 1, 1, 1, 1)     # own arms / checking a watch / a hand at the head / hands in pockets / clasped
+    for s in SIDES:
+        _free_arm(P, s, u, where=k == 0)
+    P.arm("l", e=u(20, 40), p=u(0, 30), r=u(40, 70), elbow=u(90, 120), where=k == 1)     # the watch
+    P.arm("r", e=u(20, 40), p=u(0, 30), elbow=u(90, 120), where=k == 1)
+    P.arm_to("r", (u(0.0, 0.1), -u(0.2, 0.3), u(0.25, 0.35)), (-0.5, -1.0, 0.0), where=k == 1)
+    P.set("spine_flex", u(8, 18), where=k == 1)
+    P.arm("r", e=u(100, 140), p=u(40, 80), elbow=u(110, 140), where=k == 2)               # scratching the head
+    P.arm_to("r", (-u(0.02, 0.1), u(0.15, 0.25), u(-0.02, 0.08)), (-1.0, 0.5, 0.0), where=k == 2)
+    _free_arm(P, "l", u, where=k == 2)
+    for s in SIDES:
+        sg = SIGN[s]
+        P.arm(s, e=u(10, 25), p=u(40, 90), elbow=u(30, 60), where=k >= 3)               # IK start
+        P.arm_to(s, (sg * u(0.15, 0.19), u(-0.06, 0.0), u(0.03, 0.08)), (sg, 0.0, -0.4),
+                 anchor="pelvis", frame="pelvis", where=k == 3)
+        P.arm_to(s, (sg * u(0.01, 0.05), u(-0.04, 0.06), u(0.14, 0.2)), (sg, -0.3, -0.6),
+                 anchor="pelvis", frame="pelvis", where=k == 4)
+    return P.build(rng)
+
+
+def walk(rng, n):
+    """A full walking cycle, slow (0.6 m/s) to brisk (2.1 m/s), on level or uneven ground, arms swinging
+    or busy."""
+    u, P = _Draw(rng, n), Pose(n)
+    pace = u.pick(1, 2, 1)     # slow / normal / brisk
+    speed = np.choose(pace, [u(0.6, 1.0), u(1.0, 1.55), u(1.55, 2.1)])
+    _, swing = _walk_gait(P, u, u(0, 1), speed, rough=u.chance(0.15))
+    _walk_arm_carriage(P, u, swing, speed)
+    return P.build(rng)
+
+
+def walk_turn(rng, n):
+    """Walking round a corner to the left: a step turn (the left foot opens toward the new way) or
+    a spin turn (the right leg crosses over); the chest leads the turn and the body leans into it."""
+    u, P = _Draw(rng, n), Pose(n)
+    speed = u(0.6, 1.6)
+    spin = u.chance(0.4)
+    big, small = u(20, 55), u(0, 20)
+    heading = {"l": np.where(spin, small, big), "r": np.where(spin, big, small)}
+    rot = {s: -SIGN[s] * heading[s] * u(0.3, 0.7) + u(-6, 4) for s in SIDES}
+    _, swing = _walk_gait(P, u, u(0, 1), speed, heading=heading, rot=rot, bank=-u(0, 6) * speed)
+    P["spine_twist"] = P["spine_twist"] + u(5, 30)
+    _walk_arm_carriage(P, u, swing, speed)
+    return P.build(rng)
+
+
+def walk_back(rng, n):
+    """Walking backward: the gait run in reverse, the trunk leaning a little forward, arms swinging less."""
+    u, P = _Draw(rng, n), Pose(n)
+    speed = u(0.5, 1.3)
+    _, swing = _walk_gait(P, u, u(0, 1), speed, lean=u(3, 12), backward=True)
+    k = u.pick(3, 1)
+    _swing_arms(P, u, swing, u(5, 15), where=k == 0, mean=u(-5, 5))
+    for s in SIDES:
+        _free_arm(P, s, u, where=k == 1)
+    return P.build(rng)
+
+
+def side_step(rng, n):
+    """Side-stepping to the left: step and close, a low defensive slide, or crossing over (carioca)."""
+    u, P = _Draw(rng, n), Pose(n)
+    v = u.pick(3, 2, 1)        # step-close / low slide / crossover
+    swing = _side_gait(P, u, u(0, 1), low=v == 1, cross=v == 2)
+    for s in SIDES:
+        sg = SIGN[s]
+        P.arm(s, e=u(5, 25) + 8 * swing["r" if s == "l" else "l"], p=u(50, 100), r=u(0, 30), elbow=u(10, 35),
+              where=v == 0)
+        P.arm(s, e=u(30, 80), p=u(40, 100), r=u(-20, 30), elbow=u(20, 70), where=v == 1)
+        P.arm_fa(s, flex=u(-15, 15), abd=u(10, 40), r=u(0, 30), elbow=u(10, 50), where=v == 2)
     return P.build(rng)
 
 
 def run(rng, n):
-    """A running cycle from a jog (~3 m/s) to a sprint: flight phases, arms bent and pumping."""
+    """A full running cycle from a jog (~3 m/s) to a sprint: flight phases, arms bent and pumping."""
     u, P = _Draw(rng, n), Pose(n)
-    phase, b = u(0, 1), u(0, 1)           # b: 0 jog .. 1 sprint
-    P["pitch"] = u(2, 6) + 6 * b          # the faster, the more the body leans into the run
-    P["spine_flex"], P["spine_side"] = u(0, 6) + 4 * b, u(-3, 3)
-    hip = {}
-    for s, off in (("r", 0.0), ("l", 0.5)):
-        ph = (phase + off) % 1.0
-        hi, lo = 35 + 35 * b, -(8 + 10 * b)
-        # hip: most extended at toe-off (~35 %), most flexed late in the swing
-        hip[s] = (hi + lo) / 2 + (hi - lo) / 2 * _cos(2 * np.pi * (ph - 0.85))
-        knee = 12 + (25 + 10 * b) * _bump(ph, 0.15, 0.08) + (75 + 45 * b) * _bump(ph, 0.68, 0.15)
-        P.leg(s, flex=hip[s] + P["pitch"], abd=u(2, 7), rot=u(-5, 10), knee=knee)
-    P["yaw"] = 0.12 * (hip["r"] - hip["l"])
-    P["roll"] = -5.0 * _sin(2 * np.pi * phase)
-    P["spine_twist"] = -0.2 * (hip["r"] - hip["l"]) + u(-3, 3)
-    mid = 13.5 + 17.5 * b
-    for s, other in (("l", "r"), ("r", "l")):
-        swing = (hip[other] - mid) / (26.5 + 26.5 * b)          # -1 .. 1 with the other leg
-        P.arm_fa(s, flex=10 + (30 + 25 * b) * swing, abd=u(8, 20), r=u(10, 40), elbow=u(75, 100) - 10 * swing)
+    b = np.choose(u.pick(3, 2, 1), [u(0, 0.35), u(0.35, 0.7), u(0.7, 1.0)])     # jog / run / sprint
+    swing = _run_gait(P, u, u(0, 1), b)
+    _run_arms(P, u, swing, b)
     return P.build(rng)
 
 
 def turn(rng, n):
-    """Turning: stepping round (hips lead, feet cross or open) or looking back over the shoulder."""
+    """Turning on the spot: stepping round (hips lead, feet cross or open) or looking back over the shoulder."""
     u, P = _Draw(rng, n), Pose(n)
     step = u.chance(0.65)
     P["pitch"], P["roll"] = u(-2, 8), u(-6, 6)
@@ -586,6 +894,149 @@ def turn(rng, n):
     for s in SIDES:
         P.arm_fa(s, flex=u(-25, 35), abd=u(5, 35), r=u(0, 40), elbow=u(10, 70), where=step)
         _free_arm(P, s, u, where=~step)
+    return P.build(rng)
+
+
+def stairs(rng, n):
+    """Climbing or going down stairs (or a step, a kerb): a hand on the rail or the arms swinging a little."""
+    u, P = _Draw(rng, n), Pose(n)
+    up = u.chance(0.5)
+    phase = u(0, 1)
+    P["pitch"] = np.where(up, u(5, 15), u(-2, 6))
+    c1 = _cos(2 * np.pi * phase)
+    turn_a = u(2, 6)
+    P["yaw"] = turn_a * c1
+    P["roll"] = -u(2, 6) * _sin(2 * np.pi * (phase + 0.08))
+    P["spine_twist"] = -1.5 * turn_a * c1 + u(-3, 3)
+    P["spine_side"], P["spine_flex"] = P["roll"] + u(-2, 2), u(-3, 8)
+    swing = {}
+    for s, off in (("r", 0.0), ("l", 0.5)):
+        ph = (phase + off) % 1.0
+        th = np.where(up, np.interp(ph, _STAIR_PCT, _UP_THIGH), np.interp(ph, _STAIR_PCT, _DOWN_THIGH))
+        kn = np.where(up, np.interp(ph, _STAIR_PCT, _UP_KNEE), np.interp(ph, _STAIR_PCT, _DOWN_KNEE))
+        swing[s] = np.where(up, (th - 32) / 30, (th - 21) / 12)
+        _aim_leg(P, s, th * u(0.85, 1.1), 0.0, u(-4, 2), u(-10, 5), kn * u(0.9, 1.08))
+    rail = u.chance(0.4)          # the right hand on the rail, the left arm swinging a little
+    _swing_arms(P, u, swing, np.where(rail, u(3, 10), u(4, 14)))
+    P.arm_to("r", (-u(0.3, 0.42), np.where(up, u(0.0, 0.15), u(-0.1, 0.05)), u(0.1, 0.35)), (-1.0, 0.0, -0.6),
+             anchor="pelvis", frame="heading", where=rail)
+    return P.build(rng)
+
+
+def climb(rng, n):
+    """Climbing: a ladder (hand over hand, knees up in turn), scrambling onto a ledge, or hanging from a bar."""
+    u, P = _Draw(rng, n), Pose(n)
+    v = u.pick(3, 2, 2)          # ladder / onto a ledge / hanging
+    P["pitch"] = np.choose(v, [u(-5, 10), u(30, 60), u(-10, 10)])
+    P["roll"], P["spine_twist"], P["spine_side"] = u(-4, 4), u(-8, 8), u(-5, 5)
+    P["spine_flex"] = np.choose(v, [u(-5, 10), u(10, 30), u(-10, 10)])
+    ladder, ledge, hang = v == 0, v == 1, v == 2
+    same = u.chance(0.3)         # mostly the opposite hand and foot go up together
+    # ladder: the left knee up on a higher rung, the right leg lower; the right hand high
+    P.leg("l", flex=P["pitch"] + u(50, 95), abd=u(5, 20), rot=u(-10, 10), knee=u(70, 115), where=ladder)
+    P.leg("r", flex=P["pitch"] + u(0, 25), abd=u(5, 15), rot=u(-10, 10), knee=u(5, 45), where=ladder)
+    for s in SIDES:
+        sg = SIGN[s]
+        high = (s == "r") ^ same
+        P.arm(s, e=u(100, 160), p=u(0, 40), elbow=u(30, 90), where=ladder)              # IK start
+        P.arm_to(s, (sg * u(0.12, 0.25), np.where(high, u(0.3, 0.6), u(-0.1, 0.25)), u(0.22, 0.4)),
+                 (sg, -0.5, -0.5), anchor="neck", frame="heading", pole_frame="heading", where=ladder)
+        # onto a ledge: both hands on it, the left knee coming up onto it
+        P.arm(s, e=u(60, 100), p=u(0, 30), elbow=u(10, 40), where=ledge)                # IK start
+        P.arm_to(s, (sg * u(0.15, 0.3), u(0.0, 0.3), u(0.35, 0.55)), (sg, 0.0, -1.0), anchor="pelvis",
+                 frame="heading", pole_frame="heading", where=ledge)
+        # hanging: both hands on the bar, perhaps pulling up
+        P.arm(s, e=u(150, 178), p=u(0, 50), r=u(-20, 20), elbow=np.where(u.chance(0.4), u(40, 120), u(0, 25)),
+              where=hang)
+        tuck = u.chance(0.3)
+        P.leg(s, flex=P["pitch"] + np.where(tuck, u(60, 100), u(-5, 25)), abd=u(0, 12), rot=u(-10, 10),
+              knee=np.where(tuck, u(60, 110), u(0, 45)), where=hang)
+    P.leg("l", flex=P["pitch"] + u(70, 110) - P["pitch"] * 0.5, abd=u(5, 25), knee=u(90, 140), where=ledge)
+    P.leg("r", flex=P["pitch"] - u(20, 45), abd=u(0, 10), knee=u(0, 30), where=ledge)
+    return P.build(rng)
+
+
+def _dribble_hand(P, u, s, where, low=None):
+    """The hand bouncing a ball beside the foot on side s: from the top of the bounce (elbow bent,
+    about the waist) down to the push (arm nearly straight, below the hip); or low across the front
+    (a crossover)."""
+    sg = SIGN[s]
+    low = np.zeros(P.n, bool) if low is None else low
+    bounce = u(0, 1)
+    height = (1.0 - bounce) * u(-0.02, 0.12) + bounce * u(-0.35, -0.2)
+    x = np.where(low, sg * u(-0.2, 0.15), sg * u(0.22, 0.4))
+    z = np.where(low, u(0.25, 0.45), u(0.1, 0.42))
+    P.arm(s, e=u(20, 45), p=u(20, 70), elbow=u(40, 90), where=where)             # IK start
+    P.arm_to(s, (x, np.where(low, u(-0.45, -0.25), height), z), (sg * 0.7, -0.2, -1.0),
+             anchor="pelvis", frame="heading", where=where)
+
+
+def dribble(rng, n):
+    """Dribbling a basketball with the right hand: standing ready, walking or jogging forward, backing
+    up, sliding sideways, or crossing over in front; the free arm out to shield the ball."""
+    u, P = _Draw(rng, n), Pose(n)
+    v = u.pick(2, 3, 2, 2, 2)     # ready stance / walk / jog / backward / sideways
+    phase = u(0, 1)
+    crouch = u(5, 25)
+    swing = {s: np.zeros(n) for s in SIDES}
+    _athletic_stance(P, u, where=v == 0)
+    _, walk_swing = _walk_gait(P, u, phase, u(0.7, 1.6), where=v == 1, lean=u(8, 25), crouch=crouch)
+    run_swing = _run_gait(P, u, phase, u(0, 0.3), where=v == 2, lean=u(10, 25))
+    _, back_swing = _walk_gait(P, u, phase, u(0.5, 1.2), where=v == 3, lean=u(10, 25), crouch=crouch,
+                               backward=True)
+    side_swing = _side_gait(P, u, phase, where=v == 4, low=u.chance(0.6))
+    for s in SIDES:
+        swing[s] = np.choose(v, [swing[s], walk_swing[s], run_swing[s], back_swing[s], side_swing[s]])
+    P["spine_flex"] = P["spine_flex"] + u(0, 10)
+    _dribble_hand(P, u, "r", None, low=u.chance(0.2))
+    k = u.pick(3, 2)   # the free arm shielding / swinging with the legs
+    P.arm_fa("l", flex=u(25, 70), abd=u(15, 45), r=u(-10, 30), elbow=u(40, 100), where=k == 0)
+    P.arm_fa("l", flex=u(-10, 5) + u(10, 25) * swing["r"], abd=u(8, 20), r=u(0, 30),
+             elbow=u(20, 60), where=k == 1)
+    return P.build(rng)
+
+
+def shoot(rng, n):
+    """A basketball shot and its passes: the triple-threat hold, the dip, the set point above the
+    forehead, the release and follow-through (often in the air), a chest pass, an overhead catch."""
+    u, P = _Draw(rng, n), Pose(n)
+    v = u.pick(2, 2, 3, 3, 2, 1)  # hold / dip / set / release / chest pass / overhead
+    air = u.chance(0.5) & ((v == 2) | (v == 3) | (v == 5))
+    P["pitch"] = np.choose(v, [u(15, 35), u(10, 30), u(-5, 8), u(-8, 5), u(5, 20), u(-5, 5)])
+    P["roll"], P["spine_side"], P["spine_twist"] = u(-4, 4), u(-5, 5), u(-10, 10)
+    P["spine_flex"] = np.choose(v, [u(5, 20), u(0, 15), u(-8, 5), u(-10, 5), u(0, 15), u(-10, 5)])
+    knee = np.choose(v, [u(30, 65), u(40, 85), u(10, 45), u(0, 25), u(15, 40), u(5, 35)])
+    stand = ~air
+    _athletic_stance(P, u, where=stand & (v <= 1))
+    for s in SIDES:
+        sg = SIGN[s]
+        P.leg(s, flex=P["pitch"] + 0.5 * knee + u(-5, 5), abd=u(2, 8), rot=u(-10, 10), knee=knee,
+              where=stand & (v >= 2))
+        # in the air: the legs hang below, knees a little bent, the feet pointing down
+        P.leg(s, flex=P["pitch"] + u(5, 30), abd=u(2, 10), rot=u(-10, 10), knee=u(20, 60), where=air)
+    # a pass steps in with the left foot
+    P.leg("l", flex=P["pitch"] + u(20, 40), abd=u(2, 8), knee=u(15, 40), where=v == 4)
+    P.leg("r", flex=P["pitch"] - u(5, 20), abd=u(2, 8), knee=u(10, 30), where=v == 4)
+    for s in SIDES:
+        sg = SIGN[s]
+        P.arm(s, e=u(30, 60), p=u(0, 40), elbow=u(70, 110))                       # IK start
+        # hold: the ball at the right hip, both hands on it
+        P.arm_to(s, (-u(0.1, 0.2) + sg * u(0.08, 0.12), u(-0.1, 0.05), u(0.15, 0.3)), (sg * 0.6, -0.5, -1.0),
+                 anchor="pelvis", frame="heading", where=v == 0)
+        # dip: the ball at the chest
+        P.arm_to(s, (sg * u(0.08, 0.12), -u(0.05, 0.25), u(0.25, 0.35)), (sg, -1.0, -0.2), where=v == 1)
+        # chest pass: pushed out from the chest
+        P.arm_to(s, (sg * u(0.08, 0.13), -u(0.1, 0.25), u(0.3, 0.55)), (sg, -0.8, -0.2), where=v == 4)
+        # overhead: both hands up on the ball
+        P.arm_to(s, (sg * u(0.08, 0.12), u(0.45, 0.6), u(0.05, 0.3)), (sg, 0.3, 0.0), where=v == 5)
+    # set point: the ball above the forehead on the right hand, the elbow under it, the left hand at its side
+    P.arm("r", e=u(100, 140), p=u(0, 40), elbow=u(90, 130), where=v == 2)
+    P.arm_to("r", (-u(0.02, 0.12), u(0.28, 0.42), u(0.08, 0.25)), (-0.3, -1.0, 0.2), where=v == 2)
+    P.arm("l", e=u(90, 130), p=u(30, 60), elbow=u(70, 110), where=v == 2)
+    P.arm_to("l", (u(0.05, 0.14), u(0.28, 0.42), u(0.08, 0.22)), (1.0, -0.5, 0.0), where=v == 2)
+    # release and follow-through: the shooting arm up and out, the guide hand off the ball
+    P.arm("r", e=u(130, 165), p=u(-10, 30), r=u(20, 60), elbow=u(0, 25), where=v == 3)
+    P.arm("l", e=u(100, 145), p=u(20, 60), r=u(-10, 30), elbow=u(20, 60), where=v == 3)
     return P.build(rng)
 
 
@@ -1483,48 +1934,56 @@ def taichi_single_whip(rng, n):
 
 # (name, function, weight): the common poses weigh more.
 _FAMILY_TABLE = (
-    ("stand", stand, 3.0),
-    ("contrapposto", contrapposto, 1.5),
-    ("walk", walk, 3.0),
-    ("run", run, 2.5),
-    ("turn", turn, 1.0),
-    ("sit_chair", sit_chair, 2.5),
-    ("sit_floor", sit_floor, 1.5),
-    ("kneel_one", kneel_one, 1.0),
-    ("kneel_both", kneel_both, 1.0),
-    ("crouch", crouch, 1.5),
-    ("lie_supine", lie_supine, 0.8),
-    ("lie_prone", lie_prone, 0.8),
-    ("lie_side", lie_side, 0.8),
-    ("jump_takeoff", jump_takeoff, 0.8),
-    ("jump_air", jump_air, 0.8),
-    ("jump_land", jump_land, 0.8),
-    ("reach_up", reach_up, 0.8),
-    ("reach_forward", reach_forward, 0.8),
+    ("stand", stand, 2.0),
+    ("contrapposto", contrapposto, 1.0),
+    ("idle", idle, 1.5),
+    ("walk", walk, 7.0),
+    ("walk_turn", walk_turn, 2.0),
+    ("walk_back", walk_back, 1.0),
+    ("side_step", side_step, 1.0),
+    ("run", run, 3.5),
+    ("turn", turn, 0.7),
+    ("stairs", stairs, 1.2),
+    ("climb", climb, 0.6),
+    ("dribble", dribble, 2.5),
+    ("shoot", shoot, 1.0),
+    ("sit_chair", sit_chair, 1.8),
+    ("sit_floor", sit_floor, 1.0),
+    ("kneel_one", kneel_one, 0.7),
+    ("kneel_both", kneel_both, 0.7),
+    ("crouch", crouch, 1.0),
+    ("lie_supine", lie_supine, 0.6),
+    ("lie_prone", lie_prone, 0.6),
+    ("lie_side", lie_side, 0.6),
+    ("jump_takeoff", jump_takeoff, 0.7),
+    ("jump_air", jump_air, 0.7),
+    ("jump_land", jump_land, 0.7),
+    ("reach_up", reach_up, 0.6),
+    ("reach_forward", reach_forward, 0.6),
     ("reach_down", reach_down, 1.0),
-    ("arms_raised", arms_raised, 0.8),
-    ("arms_crossed", arms_crossed, 0.8),
-    ("hands_on_hips", hands_on_hips, 0.8),
-    ("point", point, 0.8),
+    ("arms_raised", arms_raised, 0.6),
+    ("arms_crossed", arms_crossed, 0.6),
+    ("hands_on_hips", hands_on_hips, 0.6),
+    ("point", point, 0.6),
     ("carry_front", carry_front, 0.8),
-    ("carry_shoulder", carry_shoulder, 0.7),
-    ("throw", throw, 0.8),
-    ("kick", kick, 0.8),
-    ("punch", punch, 0.8),
-    ("guard", guard, 0.8),
-    ("dance", dance, 0.8),
-    ("ballet_position", ballet_position, 0.8),
-    ("plie", plie, 0.8),
-    ("arabesque", arabesque, 0.7),
+    ("carry_shoulder", carry_shoulder, 0.6),
+    ("throw", throw, 0.6),
+    ("kick", kick, 0.6),
+    ("punch", punch, 0.6),
+    ("guard", guard, 0.6),
+    ("dance", dance, 0.7),
+    ("ballet_position", ballet_position, 0.6),
+    ("plie", plie, 0.6),
+    ("arabesque", arabesque, 0.6),
     ("attitude", attitude, 0.6),
     ("passe", passe, 0.6),
     ("yoga_tree", yoga_tree, 0.6),
     ("yoga_warrior1", yoga_warrior1, 0.6),
     ("yoga_warrior2", yoga_warrior2, 0.6),
     ("yoga_warrior3", yoga_warrior3, 0.6),
-    ("taichi_horse", taichi_horse, 0.7),
-    ("taichi_bow", taichi_bow, 0.7),
-    ("taichi_single_whip", taichi_single_whip, 0.7),
+    ("taichi_horse", taichi_horse, 0.6),
+    ("taichi_bow", taichi_bow, 0.6),
+    ("taichi_single_whip", taichi_single_whip, 0.6),
 )
 FAMILIES = tuple(name for name, _, _ in _FAMILY_TABLE)
 MAX_ROUNDS = 60     # redraws of postures that break a limit, before giving up

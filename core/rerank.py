@@ -23,9 +23,9 @@ from .body import GIRDLE_JOINTS, JOINT_INDEX as J, SEGMENT_CHILD, SEGMENT_PARENT
 
 @dataclass(frozen=True)
 class RerankOptions:
-    pool: int = 256               # table candidates fitted
+    pool: int = 1024              # table candidates fitted
     turn_deg: float = 30.0        # +- range of the continuous turn around the root direction
-    turn_steps: int = 13          # grid over that range (then refined by a parabola)
+    turn_steps: int = 7           # grid over that range (then refined by a parabola)
     turn_polish: int = 6          # further parabola steps for the kept fits
     keep: int = 16                # best fits kept as references
     temperature: float = 1.0      # weight = exp(-(r - r_best) / (temperature * r_best))

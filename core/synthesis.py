@@ -1,15 +1,25 @@
 """The built-in posture library, synthesised from a small kinematic skeleton.
 
 The paper (Sec. 4) builds its library from motion capture; the product ships a
-library that is made instead: every family of postures artists pose most
-(standing, walking, sitting, lying, fighting, dancing, yoga, Tai Chi...) is a
-short function that draws joint angles around a few key poses, and forward
-kinematics turns the angles into the 14 joints of CONTRACT §1. Nothing here is
-fitted to motion capture: the numbers come from anatomy texts and from how
-people pose (the motion capture in /work/shared/data/mocap is the yardstick the
-library is measured against, never its source).
+library that is made instead: every family of postures people take and artists
+pose (standing about, walking, running, stairs, sitting, lying, picking things
+up, ball games, fighting, dancing, yoga, Tai Chi...) is a short function that
+draws joint angles around a few key poses, or along a whole motion, and
+forward kinematics turns the angles into the 14 joints of CONTRACT §1. Nothing
+here is fitted to motion capture: the numbers come from anatomy texts, from the
+published normative curves of gait (Winter, Perry; Novacheck for running;
+McFadyen & Winter for stairs) and from how people move (the motion capture in
+/work/shared/data/mocap is the yardstick the library is measured against,
+never its source).
 
-    postures = synthesize(count=24000, seed=0)
+Locomotion is drawn as full cycles: a phase along the cycle, both legs coupled
+half a cycle apart, the stance and swing profiles of hip and knee at a speed
+(slow, normal, brisk walks; jogging to sprinting), the pelvis turning and
+dropping above the legs, the chest and the arms swinging against them. Most
+of the library is such everyday motion; the rarer poses have fewer postures
+each.
+
+    postures = synthesize(count=28000, seed=0)
     postures.joints        # (N, 14, 3) float64, facing +Z, pelvis at the origin
     postures.family        # (N,) family name of each posture
     postures.mirror_index  # (N,) the index of each posture's left/right mirror
@@ -475,7 +485,6 @@ _WALK_THIGH = np.array([22, 21, 19, 16, 12, 4, -4, -11, -13, -10, -3, 6, 14, 20,
 _WALK_KNEE = np.array([4, 10, 16, 18, 16, 9, 5, 13, 24, 38, 52, 61, 62, 55, 40, 22, 8, 4], dtype=float)
 _WALK_STANCE = 0.60           # toe off in the table above
 _WALK_THIGH_MEAN = 8.3        # the table's mean over the cycle
-_WALK_THIGH_HALF = 19.0       # ... and half its range
 
 # Stair walking, after McFadyen & Winter (1988): the leading thigh lifted to
 # the step above (~60 degrees, knee ~60), pulled up over it; going down, the
@@ -531,26 +540,30 @@ def _out_for(x, s, height=0.84):
 
 def _walk_gait(P, u, phase, speed, where=None, lean=None, heading=None, rot=None, rough=None, crouch=0.0,
                backward=False, pelvis=1.0, bank=0.0):
-    """Walking legs and pelvis at `speed` m/s; returns each thigh's angle and the swing (-1..1) of
-    the thigh, the arms' cue.
+    """Walking legs and pelvis at `speed` m/s; returns each thigh's angle and each leg's swing cue
+    for the opposite arm (1 about this leg's heel strike, -1 half a cycle later).
 
-    phase 0 is the right heel strike, the left leg half a cycle behind. Faster walking takes
-    longer steps (a wider hip excursion), bends the knee more in loading response and spends less
-    of the cycle in stance. The pelvis turns toward the leading leg (+-4 degrees at 1.3 m/s),
-    drops on the swing side (+-4) and tips forward twice a cycle; the chest turns against it and
-    sways a little over the stance leg. heading: each leg's direction of travel (degrees, toward
-    the left); backward: the cycle run in reverse, as people walk backward, with shorter hip
-    extension and softer knees; crouch: extra knee flexion (an athlete's low gait); bank: the
-    pelvis tipped toward the left (leaning into a turn).
+    phase 0 is the right heel strike, the left leg half a cycle behind. Speed is step length times
+    cadence, and both grow with it (~0.55 m at ~90 steps/min at 0.8 m/s, ~0.7 m at ~110 at 1.3,
+    ~0.85 m at ~125 at 1.9): the hip's excursion widens with the step, the knee bends more in
+    loading response and the cycle spends less of itself in stance (65 % slow .. 57 % brisk).
+    The pelvis turns toward the leading leg (+-4 degrees at 1.3 m/s), drops on the swing side
+    (+-4) and tips forward twice a cycle; the chest turns against it and sways a little over the
+    stance leg.
+
+    heading: each leg's direction of travel (degrees, toward the left); backward: the cycle run
+    in reverse, as people walk backward, with shorter hip extension and softer knees; crouch:
+    extra knee flexion (an athlete's low gait); bank: added to the pelvis's roll, the whole body
+    leaning (negative: to the left, into a left turn); pelvis: scales its turn and drop.
     """
     n = P.n
     sf = (np.broadcast_to(speed, (n,)) - 1.3) / 0.6
     stance = _WALK_STANCE - 0.03 * sf + u(-0.02, 0.02)
-    a_hip = (1.0 + 0.2 * sf) * u(0.8, 1.2)
-    a_load = np.maximum(1.0 + 0.45 * sf, 0.35) * u(0.8, 1.2)
+    a_hip = (1.0 + 0.33 * sf) * u(0.85, 1.15)
+    a_load = np.maximum(1.0 + 0.45 * sf, 0.35) * u(0.85, 1.15)
     a_swing = (1.0 + 0.07 * sf) * u(0.92, 1.06)
     mean = u(4, 11) + 0.5 * crouch
-    soft = u(-2, 5)                       # some walk with straighter knees than others
+    soft = u(-2, 4)                       # some walk with straighter knees than others
     lag = u(-0.03, 0.08)                  # the arm's swing trails the leg's a little
     lean = u(-1, 6) + 2.0 * np.maximum(sf, -0.5) if lean is None else lean
     heading = {s: 0.0 for s in SIDES} if heading is None else heading
@@ -580,7 +593,7 @@ def _walk_gait(P, u, phase, speed, where=None, lean=None, heading=None, rot=None
             th = th + 3.0
             kn = kn + u(2, 10) * (t < _WALK_STANCE)
         # uneven ground: the stance knee softer, the swing foot lifted higher
-        kn = kn + rough * (u(0, 7) + u(0, 15) * _bump(t, 0.72, 0.1))
+        kn = kn + rough * (u(0, 6) + u(0, 15) * _bump(t, 0.72, 0.1))
         th = th + rough * u(0, 8) * _bump(t, 0.85, 0.1)
         kn = kn + crouch
         thigh[s] = th
@@ -593,7 +606,7 @@ def _swing_arms(P, u, swing, amp, where=None, mean=None, elbow=None, bend=None, 
     swings mostly behind the trunk's line (Murray 1967: ~-20..+8 at a normal walk) and the elbow
     bends more on the forward swing."""
     mean = u(-9, -2) if mean is None else mean
-    elbow = u(8, 20) if elbow is None else elbow
+    elbow = u(12, 30) if elbow is None else elbow
     bend = u(10, 25) if bend is None else bend
     for s, other in (("l", "r"), ("r", "l")):
         c = swing[other]
@@ -631,9 +644,12 @@ def _walk_arm_carriage(P, u, swing, speed, where=None):
 
 
 def _gait(P, u, phase, speed, where=None):
-    """Walking legs and pelvis with the arms swinging (families add what the hands hold)."""
-    pitch = P["pitch"].copy()
+    """Walking legs and pelvis with the arms swinging (families add what the hands hold); the
+    family's lean of the trunk (pitch, spine_flex, spine_side: against a load) is kept."""
+    pitch, flex, side = P["pitch"].copy(), P["spine_flex"].copy(), P["spine_side"].copy()
     thigh, swing = _walk_gait(P, u, phase, speed, where=where, lean=pitch)
+    P.set("spine_flex", flex, where)
+    P.set("spine_side", side + 1.2 * P["roll"], where)
     amp = np.maximum(14.0 + 8.0 * (speed - 1.3) / 0.6, 5.0) * u(0.6, 1.4)
     _swing_arms(P, u, swing, amp, where=where)
     return thigh, swing
@@ -652,7 +668,7 @@ def _run_gait(P, u, phase, b, where=None, lean=None):
     land, off, top = 22 + 8 * b + u(-4, 4), -(9 + 10 * b) + u(-4, 4), 38 + 32 * b + u(-5, 5)
     k_land, k_mid, k_off = u(12, 24), 40 + u(-6, 6), u(15, 28)
     k_top = np.minimum(88 + 40 * b + u(-10, 10), 148.0)
-    lean = u(3, 8) + 8 * b if lean is None else lean
+    lean = u(2, 7) + 6 * b if lean is None else lean
     ones, zeros = np.ones(n), np.zeros(n)
     c1 = _cos(2 * np.pi * phase)
     turn_a, drop_a = u(2, 6), u(3, 7)
@@ -662,7 +678,7 @@ def _run_gait(P, u, phase, b, where=None, lean=None):
     P.set("roll", roll, where)
     P.set("spine_twist", -turn_a * u(1.5, 2.5) * c1 + u(-3, 3), where)
     P.set("spine_side", roll + u(-3, 3), where)
-    P.set("spine_flex", u(0, 6) + 3 * b, where)
+    P.set("spine_flex", u(0, 4) + 2 * b, where)
     swing = {}
     for s, ph_off in (("r", 0.0), ("l", 0.5)):
         ph = (phase + ph_off) % 1.0
@@ -691,7 +707,7 @@ def _side_gait(P, u, phase, where=None, low=None, cross=None):
     low = np.zeros(n, bool) if low is None else low
     cross = np.zeros(n, bool) if cross is None else cross
     ones, zeros = np.ones(n), np.zeros(n)
-    W, c = u(0.45, 0.75), u(0.12, 0.22)
+    W, c = np.where(low, u(0.5, 0.8), u(0.3, 0.65)), u(0.12, 0.22)
     knee = np.where(low, u(25, 55), u(5, 20))
     P.set("pitch", np.where(low, u(10, 30), u(0, 8)), where)
     P.set("roll", u(-3, 3), where)
@@ -956,19 +972,24 @@ def climb(rng, n):
     return P.build(rng)
 
 
-def _dribble_hand(P, u, s, where, low=None):
-    """The hand bouncing a ball beside the foot on side s: from the top of the bounce (elbow bent,
-    about the waist) down to the push (arm nearly straight, below the hip); or low across the front
-    (a crossover)."""
+def _dribble_hand(P, u, s, where, low=None, ahead=None):
+    """The hand bouncing a ball beside the foot on side s: from the top of the bounce (about the
+    waist, the elbow bent) down to the end of the push (the arm nearly straight), the ball pushed
+    out ahead (by up to `ahead` m) when moving forward; or low across the front (a crossover)."""
     sg = SIGN[s]
     low = np.zeros(P.n, bool) if low is None else low
+    ahead = 0.35 if ahead is None else ahead
     bounce = u(0, 1)
-    height = (1.0 - bounce) * u(-0.02, 0.12) + bounce * u(-0.35, -0.2)
-    x = np.where(low, sg * u(-0.2, 0.15), sg * u(0.22, 0.4))
-    z = np.where(low, u(0.25, 0.45), u(0.1, 0.42))
+    # from the shoulder, in the heading frame: the hand drops from 0.12-0.3 m below it to ~0.45
+    drop = (1.0 - bounce) * u(0.12, 0.3) + bounce * u(0.38, 0.52)
+    x = np.where(low, -sg * u(0.1, 0.35), sg * u(0.03, 0.2))
+    # a speed dribble pushes the ball out ahead; a control dribble keeps it by the hip, away from a defender
+    control = u.chance(0.5)
+    z = np.where(low, u(0.2, 0.4), np.where(control, u(-0.15, 0.1), u(0.05, 0.15) + u(0, 1) * ahead))
     P.arm(s, e=u(20, 45), p=u(20, 70), elbow=u(40, 90), where=where)             # IK start
-    P.arm_to(s, (x, np.where(low, u(-0.45, -0.25), height), z), (sg * 0.7, -0.2, -1.0),
-             anchor="pelvis", frame="heading", where=where)
+    # the elbow kept in by the side, pointing back: the forearm angles out to the ball
+    P.arm_to(s, (x, -np.where(low, u(0.4, 0.52), drop), z), (sg * u(0.0, 0.4), -0.1, -1.0),
+             anchor=f"{NAME[s]}_shoulder", frame="heading", where=where)
 
 
 def dribble(rng, n):
@@ -977,18 +998,20 @@ def dribble(rng, n):
     u, P = _Draw(rng, n), Pose(n)
     v = u.pick(2, 3, 2, 2, 2)     # ready stance / walk / jog / backward / sideways
     phase = u(0, 1)
-    crouch = u(5, 25)
+    low = u.chance(0.35)          # low and protective, or a casual, upright dribble
+    crouch = np.where(low, u(10, 25), u(0, 10))
+    lean = np.where(low, u(12, 25), u(3, 12))
     swing = {s: np.zeros(n) for s in SIDES}
     _athletic_stance(P, u, where=v == 0)
-    _, walk_swing = _walk_gait(P, u, phase, u(0.7, 1.6), where=v == 1, lean=u(8, 25), crouch=crouch)
-    run_swing = _run_gait(P, u, phase, u(0, 0.3), where=v == 2, lean=u(10, 25))
-    _, back_swing = _walk_gait(P, u, phase, u(0.5, 1.2), where=v == 3, lean=u(10, 25), crouch=crouch,
+    _, walk_swing = _walk_gait(P, u, phase, u(0.7, 1.6), where=v == 1, lean=lean, crouch=crouch)
+    run_swing = _run_gait(P, u, phase, u(0, 0.3), where=v == 2, lean=lean)
+    _, back_swing = _walk_gait(P, u, phase, u(0.5, 1.2), where=v == 3, lean=lean + 3, crouch=crouch,
                                backward=True)
-    side_swing = _side_gait(P, u, phase, where=v == 4, low=u.chance(0.6))
+    side_swing = _side_gait(P, u, phase, where=v == 4, low=low)
     for s in SIDES:
         swing[s] = np.choose(v, [swing[s], walk_swing[s], run_swing[s], back_swing[s], side_swing[s]])
-    P["spine_flex"] = P["spine_flex"] + u(0, 10)
-    _dribble_hand(P, u, "r", None, low=u.chance(0.2))
+    P["spine_flex"] = P["spine_flex"] + np.where(low, u(0, 10), u(0, 5))
+    _dribble_hand(P, u, "r", None, low=u.chance(0.2), ahead=np.choose(v, [0.3, 0.5, 0.55, 0.25, 0.3]))
     k = u.pick(3, 2)   # the free arm shielding / swinging with the legs
     P.arm_fa("l", flex=u(25, 70), abd=u(15, 45), r=u(-10, 30), elbow=u(40, 100), where=k == 0)
     P.arm_fa("l", flex=u(-10, 5) + u(10, 25) * swing["r"], abd=u(8, 20), r=u(0, 30),
@@ -1021,7 +1044,7 @@ def shoot(rng, n):
         sg = SIGN[s]
         P.arm(s, e=u(30, 60), p=u(0, 40), elbow=u(70, 110))                       # IK start
         # hold: the ball at the right hip, both hands on it
-        P.arm_to(s, (-u(0.1, 0.2) + sg * u(0.08, 0.12), u(-0.1, 0.05), u(0.15, 0.3)), (sg * 0.6, -0.5, -1.0),
+        P.arm_to(s, (-u(0.1, 0.2) + sg * u(0.08, 0.12), u(0.0, 0.15), u(0.15, 0.3)), (sg * 0.6, -0.5, -1.0),
                  anchor="pelvis", frame="heading", where=v == 0)
         # dip: the ball at the chest
         P.arm_to(s, (sg * u(0.08, 0.12), -u(0.05, 0.25), u(0.25, 0.35)), (sg, -1.0, -0.2), where=v == 1)
@@ -1124,7 +1147,7 @@ def kneel_one(rng, n):
     P["pitch"], P["roll"] = u(-5, 10), u(-4, 4)
     P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-5, 15), u(-5, 5), u(-10, 10)
     thigh = u(-12, 15)        # the kneeling thigh's angle forward of the vertical
-    P.leg("r", flex=P["pitch"] + thigh, abd=u(0, 10), rot=u(-10, 10), knee=thigh + 90 + u(-3, 12))   # shin on the floor
+    P.leg("r", flex=P["pitch"] + thigh, abd=u(0, 10), rot=u(-10, 10), knee=thigh + 90 + u(1, 12))    # shin on the floor
     # the front ankle: on the floor the kneeling knee rests on (ankle ~3 cm above a knee's floor contact)
     P.leg("l", flex=90, abd=5, knee=90)
     P.foot_at("l", (u(0.12, 0.35), u(0.0, 0.05), u(0.3, 0.55)), (0.2, 0.3, 1.0), anchor="right_knee")
@@ -1307,7 +1330,7 @@ def jump_air(rng, n):
     for s in SIDES:
         sg = SIGN[s]
         P.leg(s, flex=u(70, 120), abd=u(5, 20), rot=u(-20, 10), knee=u(90, 140), where=v == 0)
-        P.leg(s, flex=u(0, 15) + P["pitch"], abd=u(28, 45), rot=u(-20, 0), knee=u(10, 30), where=v == 1)
+        P.leg(s, flex=u(0, 15) + P["pitch"], abd=u(30, 45), rot=u(-20, 0), knee=u(10, 30), where=v == 1)
         P.leg(s, flex=u(15, 35) + P["pitch"], abd=u(2, 8), rot=u(-5, 10), knee=u(45, 80), where=v == 3)
         P.arm(s, e=u(40, 90), p=u(-20, 30), r=u(20, 60), elbow=u(30, 100), where=v == 0)
         P.arm(s, e=u(130, 165), p=u(50, 85), r=u(-20, 20), elbow=u(0, 20), where=v == 1)
@@ -1315,7 +1338,7 @@ def jump_air(rng, n):
         P.arm_fa(s, flex=u(100, 175), abd=u(0, 30), elbow=u(0, 30), where=v == 3)
     # split leap: right leg forward, left leg back (the torso leans into the leap)
     P.leg("r", flex=u(50, 90) + P["pitch"], abd=u(0, 10), knee=u(0, 30), where=v == 2)
-    P.leg("l", flex=-u(10, 35) + P["pitch"], abd=u(0, 10), rot=-u(0, 20), knee=u(20, 80), where=v == 2)
+    P.leg("l", flex=-u(10, 35) + P["pitch"], abd=u(0, 10), rot=-u(0, 20), knee=u(30, 80), where=v == 2)
     P.leg("r", flex=u(70, 100), abd=u(0, 10), knee=u(70, 110), where=v == 4)
     P.leg("l", flex=u(5, 25), abd=u(0, 8), knee=u(50, 90), where=v == 4)
     P.arm_fa("r", flex=u(140, 175), abd=u(0, 20), elbow=u(5, 40), where=v == 4)
@@ -1399,6 +1422,43 @@ def reach_down(rng, n):
     return P.build(rng)
 
 
+def pick_up(rng, n):
+    """Picking something up from the floor and rising with it, as one motion (phase 0 standing, 0.5
+    at the bottom, 1 up again with the object held at the waist): a stoop from the hips with soft
+    knees, or a squat lift with the back kept straight; one hand or both."""
+    u, P = _Draw(rng, n), Pose(n)
+    t = u(0, 1)
+    squat = u.chance(0.45)
+    depth = _sin(np.pi * t)                    # 0 upright .. 1 at the bottom
+    # stooping takes the trunk toward the horizontal over soft knees (to reach the floor it must);
+    # squatting keeps the back straighter and bends the knees deep
+    P["pitch"] = np.where(squat, u(0, 5) + depth * u(20, 45), u(0, 5) + depth * u(55, 80))
+    P["spine_flex"] = np.where(squat, u(-3, 5) + depth * u(5, 25), u(0, 5) + depth * u(10, 28))
+    P["roll"], P["spine_side"], P["spine_twist"] = u(-4, 4), u(-5, 5), u(-10, 10)
+    knee = np.where(squat, u(0, 8) + depth * u(70, 110), u(0, 8) + depth * u(10, 40))
+    half = u(0.08, 0.2)
+    fwd = np.where(squat, u(-0.05, 0.12), u(-0.12, 0.02))     # the feet under the knees / under the hips
+    floor = P.floor_for("l", knee, half, fwd)
+    for s in SIDES:
+        sg = SIGN[s]
+        P.foot_at(s, (sg * half, floor, fwd + u(-0.03, 0.03)), (sg * u(0.1, 0.5), 0.3, 1.0))
+    # the hands: down at the thighs, reaching for the floor at the bottom, then holding the
+    # object at the waist on the way up
+    one = u.chance(0.4)
+    going_up = t > 0.5
+    reach = (floor + u(0.0, 0.15)) * depth + u(-0.1, 0.0) * (1 - depth)
+    for s in SIDES:
+        sg = SIGN[s]
+        P.arm(s, e=u(20, 60), p=u(-10, 30), elbow=u(0, 30))       # IK start
+        hold = going_up & (depth < 0.6)
+        P.arm_to(s, (sg * u(0.05, 0.2), reach, u(0.2, 0.45)), (sg * 0.5, 0.0, -1.0), anchor="pelvis",
+                 frame="heading", where=~hold & ((s == "r") | ~one))
+        P.arm_to(s, (sg * u(0.08, 0.15), u(-0.05, 0.15), u(0.25, 0.4)), (sg * 0.6, -1.0, -0.2),
+                 anchor="pelvis", frame="heading", where=hold & ((s == "r") | ~one))
+    _free_arm(P, "l", u, where=one)
+    return P.build(rng)
+
+
 def arms_raised(rng, n):
     """Arms up: straight up, a V, hands up (goal posts), a T, one-arm wave, hands clasped overhead."""
     u, P = _Draw(rng, n), Pose(n)
@@ -1410,7 +1470,7 @@ def arms_raised(rng, n):
         sg = SIGN[s]
         P.arm(s, e=u(160, 178), p=u(0, 40), r=u(-20, 20), elbow=u(0, 15), where=v == 0)
         P.arm(s, e=u(130, 160), p=u(40, 85), r=u(-20, 20), elbow=u(0, 20), where=v == 1)
-        P.arm(s, e=u(75, 100), p=u(60, 100), r=-u(70, 100), elbow=u(75, 100), where=v == 2)
+        P.arm(s, e=u(80, 100), p=u(60, 100), r=-u(70, 100), elbow=u(75, 100), where=v == 2)
         P.arm(s, e=u(80, 100), p=u(80, 105), r=u(-20, 20), elbow=u(0, 12), where=v == 3)
         P.arm(s, e=u(150, 175), p=u(20, 50), where=v == 5)                       # IK start
         P.arm_to(s, (-sg * u(0.0, 0.04), u(0.52, 0.6), u(0.0, 0.12)), (sg, 0.3, 0.0), where=v == 5)
@@ -1434,7 +1494,7 @@ def arms_crossed(rng, n):
         sg = SIGN[s]
         depth = np.where(top == (s == "l"), u(0.17, 0.22), u(0.12, 0.16))
         P.arm(s, e=u(20, 40), p=u(0, 40), elbow=u(80, 110))      # IK start
-        P.arm_to(s, (-sg * u(0.04, 0.13), -u(0.24, 0.32), depth), (sg, -0.8, -0.1))
+        P.arm_to(s, (-sg * u(0.06, 0.13), -u(0.24, 0.32), depth), (sg, -0.8, -0.1))
     return P.build(rng)
 
 
@@ -1960,7 +2020,8 @@ _FAMILY_TABLE = (
     ("jump_land", jump_land, 0.7),
     ("reach_up", reach_up, 0.6),
     ("reach_forward", reach_forward, 0.6),
-    ("reach_down", reach_down, 1.0),
+    ("reach_down", reach_down, 0.8),
+    ("pick_up", pick_up, 0.8),
     ("arms_raised", arms_raised, 0.6),
     ("arms_crossed", arms_crossed, 0.6),
     ("hands_on_hips", hands_on_hips, 0.6),
@@ -2068,7 +2129,7 @@ class SyntheticPostures:
         return {name: int(np.sum(self.family == name)) for name in self.FAMILIES}
 
 
-def synthesize(count: int = 24000, seed: int = 0) -> SyntheticPostures:
+def synthesize(count: int = 28000, seed: int = 0) -> SyntheticPostures:
     """The built-in posture library: `count` postures (even), `seed` >= 0, deterministic."""
     if count < 0 or seed < 0:
         raise ValueError("count and seed must be non-negative")

@@ -8,6 +8,21 @@ from .. import reconstruction as rc
 from ._base import guarded
 
 
+def rerun_keeping_candidates(context, candidate, depth_signs=None, index=None):
+    """Reconstruct again with a chosen pivotal posture, keeping the candidates list the artist chose
+    from (a re-run would list the chosen posture's own neighbours instead)."""
+    wm = context.window_manager.posture
+    keep = [(c.posture, c.score, c.source, c.frame) for c in wm.candidates]
+    index = wm.candidate_index if index is None else index
+    rc.run(context, candidate=candidate, depth_signs=depth_signs)
+    wm.candidates.clear()
+    for p, s, src, fr in keep:
+        c = wm.candidates.add()
+        c.posture, c.score, c.source, c.frame = p, s, src, fr
+    wm.candidate_index = index
+    return keep
+
+
 class POSTURE_OT_reconstruct(bpy.types.Operator):
     """Reconstruct the 3D posture of the markers and pose the armature with it"""
     bl_idname = "posture.reconstruct"
@@ -40,15 +55,7 @@ class POSTURE_OT_choose_candidate(bpy.types.Operator):
             if not 0 <= self.index < len(cands):
                 raise BadInput("Alternatives", f"there is no candidate {self.index}")
             posture = cands[self.index].posture
-            keep = [(c.posture, c.score, c.source, c.frame) for c in cands]
-            rc.run(context, candidate=posture)
-            # keep the list the artist chose from; mark the chosen row
-            cands.clear()
-            for p, s, src, fr in keep:
-                c = cands.add()
-                c.posture, c.score, c.source, c.frame = p, s, src, fr
-            context.window_manager.posture.candidate_index = self.index
-            rc.last(context)["candidates"] = keep
+            rc.last(context)["candidates"] = rerun_keeping_candidates(context, posture, index=self.index)
             return f"Candidate {posture}"
         return guarded(self, run)
 
@@ -64,15 +71,7 @@ class POSTURE_OT_flip_depth(bpy.types.Operator):
     def execute(self, context):
         def run():
             signs, pivotal = rc.flipped_signs(context, self.segment)
-            cands = [(c.posture, c.score, c.source, c.frame) for c in context.window_manager.posture.candidates]
-            index = context.window_manager.posture.candidate_index
-            rc.run(context, candidate=pivotal, depth_signs=signs)
-            wm = context.window_manager.posture
-            wm.candidates.clear()
-            for p, s, src, fr in cands:
-                c = wm.candidates.add()
-                c.posture, c.score, c.source, c.frame = p, s, src, fr
-            wm.candidate_index = index
+            rerun_keeping_candidates(context, pivotal, depth_signs=signs)
             word = "toward" if signs[self.segment] > 0 else "away from"
             return f"{self.segment.replace('_', ' ')} now points {word} the camera"
         return guarded(self, run)

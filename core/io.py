@@ -14,6 +14,9 @@ def save_atomic(path, writer) -> None:
     try:
         with os.fdopen(fd, "wb") as f:
             writer(f)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)       # mkstemp makes 0600; give the file the usual mode
         os.replace(tmp, path)
     except BaseException:
         os.unlink(tmp)

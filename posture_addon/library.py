@@ -8,12 +8,12 @@ keyframe counts), so Reconstruct does not rebuild it on every click.
 from __future__ import annotations
 
 import os
-import tempfile
 
 import bpy
 import numpy as np
 from mathutils import Matrix, Vector
 
+from ..core.builtin import default_cache_dir
 from ..core.errors import BadInput
 from ..core.library import PostureLibrary, build_library, load_library
 
@@ -33,9 +33,9 @@ def cache_dir() -> str:
     try:
         return bpy.utils.extension_path_user(pkg, create=True)
     except Exception:       # not installed as an extension (tests, a plain add-on folder)
-        path = os.path.join(tempfile.gettempdir(), "posture-cache")
-        os.makedirs(path, exist_ok=True)
-        return path
+        path = default_cache_dir()
+        path.mkdir(parents=True, exist_ok=True)
+        return str(path)
 
 
 def _paths(scene):

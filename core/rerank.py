@@ -18,14 +18,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .body import GIRDLE_JOINTS, JOINT_INDEX as J, SEGMENT_CHILD, SEGMENT_PARENT, rebuild, view_angle
+from .body import GIRDLE_JOINTS, JOINT_INDEX as J, SEGMENT_CHILD, SEGMENT_PARENT, SEGMENTS, rebuild, view_angle
 
 
 @dataclass(frozen=True)
 class RerankOptions:
-    pool: int = 1024              # table candidates fitted
+    pool: int = 4096              # table candidates fitted
     turn_deg: float = 30.0        # +- range of the continuous turn around the root direction
-    turn_steps: int = 7           # grid over that range (then refined by a parabola)
+    turn_steps: int = 13          # grid over that range (then refined by a parabola)
     turn_polish: int = 6          # further parabola steps for the kept fits
     keep: int = 16                # best fits kept as references
     temperature: float = 1.0      # weight = exp(-(r - r_best) / (temperature * r_best))
@@ -48,78 +48,103 @@ def _weights(residual, temperature):
     return w / w.sum()
 
 
-def _fit(q, f, thetas, centre):
-    """Least-squares scale (and shift, when `centre`) of the projections of q (n, V, 3) onto the
-    figure's f (V, 2) at each turn: relative residual and scale, both (n, T)."""
+def _moments(q, f, centre):
+    """The sums that give the least-squares fit of the vectors q (n, V, 3), turned by any theta and
+    projected, to the figure's f (V, 2): x_R = x cos - z sin is linear in (cos, sin), so the fit at
+    every turn needs only these seven sums per candidate (and `centre` removes the shift)."""
     if centre:
         f = f - f.mean(0)
-    total = float((f ** 2).sum())
-    c, s = np.cos(thetas)[..., None], np.sin(thetas)[..., None]      # thetas: (1, T) or (n, 1)
-    # x_R = x cos - z sin for every candidate and turn: (n, T, V)
-    u = q[:, None, :, 0] * c - q[:, None, :, 2] * s
-    v = np.broadcast_to(q[:, None, :, 1], u.shape)
-    if centre:
-        u, v = u - u.mean(-1, keepdims=True), v - v.mean(-1, keepdims=True)
-    cross = (u * f[:, 0]).sum(-1) + (v * f[:, 1]).sum(-1)
-    norm = (u ** 2).sum(-1) + (v ** 2).sum(-1)
-    scale = np.maximum(cross, 0) / np.maximum(norm, 1e-12)
-    residual = (total - scale * np.maximum(cross, 0)) / max(total, 1e-12)
-    return residual, scale
+        q = q - q.mean(1, keepdims=True)
+    x, y, z = q[..., 0], q[..., 1], q[..., 2]
+    return (x @ f[:, 0], z @ f[:, 0], y @ f[:, 1], (x * x).sum(1), (x * z).sum(1), (z * z).sum(1),
+            (y * y).sum(1), float((f ** 2).sum()))
 
 
-def _fit_vectors(base, points, visible, on):
-    """What is compared: the visible joints (shift free), or the visible segment and girdle vectors."""
+def _fit(moments, thetas):
+    """Relative residual and scale of each candidate's fit at turns thetas ((1, T) or (n, T))."""
+    a_x, a_z, a_y, s_xx, s_xz, s_zz, s_yy, total = moments
+    c, s = np.cos(thetas), np.sin(thetas)
+    cross = a_x[:, None] * c - a_z[:, None] * s + a_y[:, None]
+    norm = s_xx[:, None] * c * c - 2 * s_xz[:, None] * c * s + s_zz[:, None] * s * s + s_yy[:, None]
+    cross = np.maximum(cross, 0)
+    scale = cross / np.maximum(norm, 1e-12)
+    return (total - scale * cross) / max(total, 1e-12), scale
+
+
+def _pairs(visible, on):
+    """What is compared: the visible joints, or the visible segment and girdle vectors (parent, child)."""
     if on == "joints":
-        return base[:, visible], points[visible], True
+        return None
     pairs = [(J[a], J[b]) for a, b in GIRDLE_JOINTS] + list(zip(SEGMENT_PARENT, SEGMENT_CHILD))
-    pairs = [(a, b) for a, b in pairs if visible[a] and visible[b]]
-    a, b = np.array(pairs).T
-    return base[:, b] - base[:, a], points[b] - points[a], False
+    return np.array([(a, b) for a, b in pairs if visible[a] and visible[b]]).T
+
+
+def _vectors(library, cand, lengths, girdle_scale, points, visible, on):
+    """The candidates' compared vectors with the figure's lengths (n, V, 3), the figure's (V, 2), and
+    whether the fit has a shift. Segment vectors need no rebuilt posture: unit vector x length."""
+    if on == "joints":
+        base = rebuild(library.joints[cand], library.unit_vectors[cand].astype(np.float64), lengths,
+                       np.full(len(cand), girdle_scale))
+        return base[:, visible], points[visible], True
+    a, b = _pairs(visible, on)
+    segment_of = {(J[p], J[c]): j for j, (_, p, c) in enumerate(SEGMENTS)}
+    seg = np.array([segment_of.get((int(p), int(c)), -1) for p, c in zip(a, b)])
+    girdle = seg < 0
+    vectors = np.empty((len(cand), len(a), 3))
+    joints = library.joints[cand]
+    vectors[:, girdle] = (joints[:, b[girdle]] - joints[:, a[girdle]]) * girdle_scale
+    vectors[:, ~girdle] = library.unit_vectors[cand][:, seg[~girdle]] * lengths[seg[~girdle], None]
+    return vectors, points[b] - points[a], False
+
+
+def _parabola(r0, r1, r2):
+    """The vertex offset, in steps, of the parabola through three equally spaced values (0 if flat)."""
+    denom = r0 - 2 * r1 + r2
+    safe = np.where(denom > 1e-18, denom, 1.0)
+    return np.clip(np.where(denom > 1e-18, 0.5 * (r0 - r2) / safe, 0.0), -1, 1)
 
 
 def rerank(library, candidates: np.ndarray, points: np.ndarray, visible: np.ndarray, k: int,
            lengths: np.ndarray, girdle_scale: float, opts: RerankOptions = RerankOptions()) -> Fit:
     """Fit every candidate to the figure's image-plane points (14, 2) and rank them by residual."""
     cand = np.asarray(candidates[: opts.pool])
-    base = rebuild(library.joints[cand], library.unit_vectors[cand].astype(np.float64), lengths,
-                   np.full(len(cand), girdle_scale))
-    q, f, centre_fit = _fit_vectors(base, points, visible, opts.fit_on)
-    centre = view_angle(k)
+    q, f, shift = _vectors(library, cand, lengths, girdle_scale, points, visible, opts.fit_on)
+    moments = _moments(q, f, shift)
     half = np.radians(opts.turn_deg)
-    thetas = centre + np.linspace(-half, half, opts.turn_steps)
-    residual, scale = _fit(q, f, thetas[None, :], centre_fit)
-    best_t = residual.argmin(1)
-    # refine the turn by a parabola through the best grid point and its neighbours
+    thetas = view_angle(k) + np.linspace(-half, half, opts.turn_steps)
+    residual, _ = _fit(moments, thetas[None, :])
+    # refine each candidate's turn by a parabola through its best grid point and their neighbours
     step = thetas[1] - thetas[0]
-    i = np.clip(best_t, 1, opts.turn_steps - 2)
-    r0, r1, r2 = (residual[np.arange(len(cand)), i + d] for d in (-1, 0, 1))
-    denom = r0 - 2 * r1 + r2
-    offset = np.where(denom > 1e-15, 0.5 * (r0 - r2) / np.where(denom > 1e-15, denom, 1), 0.0)
-    theta = thetas[i] + np.clip(offset, -1, 1) * step
-    res, sc = (a[:, 0] for a in _fit(q, f, theta[:, None], centre_fit))
+    i = np.clip(residual.argmin(1), 1, opts.turn_steps - 2)
+    rows = np.arange(len(cand))
+    theta = thetas[i] + _parabola(*(residual[rows, i + d] for d in (-1, 0, 1))) * step
+    res, sc = (a[:, 0] for a in _fit(moments, theta[:, None]))
     order = np.lexsort((cand, res))[: opts.keep]
     # the kept ones: a few more parabola steps on shrinking brackets make the turn exact
-    h = step / 2
+    kept = tuple(m[order] if isinstance(m, np.ndarray) else m for m in moments)
+    t, h = theta[order], step / 2
     for _ in range(opts.turn_polish):
-        t = theta[order]
-        r0, r1, r2 = _fit(q[order], f, t[:, None] + np.array([-h, 0.0, h]), centre_fit)[0].T
-        denom = r0 - 2 * r1 + r2
-        theta[order] = t + np.clip(np.where(denom > 1e-18, 0.5 * (r0 - r2) / np.where(denom > 1e-18, denom, 1),
-                                            0.0), -1, 1) * h
+        r = _fit(kept, t[:, None] + np.array([-h, 0.0, h]))[0]
+        t = t + _parabola(r[:, 0], r[:, 1], r[:, 2]) * h
         h /= 4
-    res[order], sc[order] = (a[:, 0] for a in _fit(q[order], f, theta[order][:, None], centre_fit))
-    order = order[np.lexsort((cand[order], res[order]))]
-    # the kept candidates in their own camera frames
-    rot_c, rot_s = np.cos(theta[order])[:, None], np.sin(theta[order])[:, None]
-    b = base[order]
+    res_k, sc_k = (a[:, 0] for a in _fit(kept, t[:, None]))
+    again = np.lexsort((cand[order], res_k))
+    order, t, res_k, sc_k = order[again], t[again], res_k[again], sc_k[again]
+    # the kept candidates, rebuilt with the figure's lengths, in their own camera frames
+    b = rebuild(library.joints[cand[order]], library.unit_vectors[cand[order]].astype(np.float64), lengths,
+                np.full(len(order), girdle_scale))
+    rot_c, rot_s = np.cos(t)[:, None], np.sin(t)[:, None]
     cam = np.stack([b[..., 0] * rot_c - b[..., 2] * rot_s, b[..., 1], b[..., 0] * rot_s + b[..., 2] * rot_c], -1)
-    return Fit(cand[order], theta[order], sc[order], res[order], cam,
-               _weights(res[order], opts.temperature))
+    return Fit(cand[order], t, sc_k, res_k, cam, _weights(res_k, opts.temperature))
 
 
 def refit_scale(fit: Fit, points: np.ndarray, visible: np.ndarray, on: str = "segments") -> float:
     """The weighted scale of the kept fits against other image points (turns kept)."""
-    q, f, centre_fit = _fit_vectors(fit.joints, points, visible, on)
+    pairs = _pairs(visible, on)
+    if pairs is None:
+        q, f, shift = fit.joints[:, visible], points[visible], True
+    else:
+        q, f, shift = fit.joints[:, pairs[1]] - fit.joints[:, pairs[0]], points[pairs[1]] - points[pairs[0]], False
     # fit.joints are already in their camera frames: no further turn
-    _, scale = _fit(q, f, np.zeros((len(q), 1)), centre_fit)
+    _, scale = _fit(_moments(q, f, shift), np.zeros((len(q), 1)))
     return float(np.dot(fit.weights, scale[:, 0]))

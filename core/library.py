@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from .bvh import iter_bvh_files, load_clip
-from .body import JOINTS, normalise_facing, segment_vectors
+from .body import GIRDLE_JOINTS, JOINT_INDEX as J, JOINTS, normalise_facing, segment_vectors
 from .errors import BadInput
 from .io import save_atomic
 from .tables import DEFAULT_BINS, bin_codes
@@ -94,14 +94,22 @@ class PostureLibrary:
         if self._derived is None:
             v = segment_vectors(self.joints.astype(np.float64))
             lengths = np.linalg.norm(v, axis=-1)
-            unit = (v / np.where(lengths > 0, lengths, 1.0)[..., None]).astype(np.float32)
-            self._derived = (unit, lengths.astype(np.float32))
+            unit = v / np.where(lengths > 0, lengths, 1.0)[..., None]
+            girdle = np.stack([self.joints[:, J[b]] - self.joints[:, J[a]] for a, b in GIRDLE_JOINTS], axis=1)
+            # one array for the 2D fit (core.rerank): the girdle offsets, then the unit segment vectors
+            basis = np.concatenate([girdle, unit], axis=1).astype(np.float32)
+            self._derived = (basis, lengths.astype(np.float32))
         return self._derived
+
+    @property
+    def fit_basis(self) -> np.ndarray:
+        """(N, 13, 3) float32: the 4 shoulder and hip offsets (GIRDLE_JOINTS order), then V_ij / |V_ij|."""
+        return self._ensure_derived()[0]
 
     @property
     def unit_vectors(self) -> np.ndarray:
         """V_ij / |V_ij|, (N, 9, 3) float32."""
-        return self._ensure_derived()[0]
+        return self._ensure_derived()[0][:, len(GIRDLE_JOINTS):]
 
     @property
     def segment_lengths(self) -> np.ndarray:

@@ -27,6 +27,7 @@ segment); girdle="pivotal" copies the pivotal posture's offsets.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -34,6 +35,12 @@ import numpy as np
 from .body import GIRDLE_JOINTS, JOINT_INDEX as J, SEGMENT_NAMES, SEGMENTS
 from .limits import segment_within_limits
 MIN_COS_BETA1 = 0.2   # a torso pointing almost at the camera would make s unbounded
+_FINE = np.linspace(0.0, 1.0, 21)
+
+
+@functools.lru_cache(maxsize=8)
+def _grid(n: int) -> np.ndarray:
+    return np.linspace(-1.0, 1.0, n)
 
 
 @dataclass(frozen=True)
@@ -124,7 +131,7 @@ def _map_depth(joints, segment, parent, child, d2, length, s, references, weight
         trial[:, child, 2] = joints[parent, 2] + z
         return segment_within_limits(trial, segment)
 
-    z = np.linspace(-length, length, opts.grid)
+    z = length * _grid(opts.grid)
     e = energy(z)
     ok = allowed(z)
     if ok.any():                     # where no depth is within the limits, the limits cannot choose
@@ -134,7 +141,8 @@ def _map_depth(joints, segment, parent, child, d2, length, s, references, weight
     # refine around the best grid depth (finer grids on its neighbours, then a parabola's
     # vertex), checking the limits once at the end
     for _ in range(opts.refine):
-        z = np.linspace(z[max(i - 1, 0)], z[min(i + 1, len(z) - 1)], 21)
+        lo, hi = z[max(i - 1, 0)], z[min(i + 1, len(z) - 1)]
+        z = lo + (hi - lo) * _FINE
         e = energy(z)
         i = int(np.argmin(e))
     z_best = z[i]

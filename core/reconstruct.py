@@ -110,8 +110,9 @@ def reconstruct(fig: Figure, library, *, top_k: int = 10, feet_on_floor: bool | 
     t0 = time.perf_counter()
     plane, alpha, voting = figure_angles(fig)
     rr = options.rerank
+    # with re-ranking the fit orders the pool: ties need no finer rule than the posture number
     found = retrieve(library, alpha, voting, fig.root_direction, max(top_k, rr.pool if rr else 0),
-                     options.retrieval)
+                     replace(options.retrieval, tie_break="index") if rr else options.retrieval)
     k = found.root_direction
     table_score = dict(zip(found.postures.tolist(), found.scores.tolist()))
     lengths, girdle_scale = segment_lengths_for(fig, library.segment_lengths[found.pivotal])

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .body import GIRDLE_JOINTS, JOINT_INDEX as J, SEGMENT_CHILD, SEGMENT_PARENT, SEGMENTS, rebuild, view_angle
+from .body import GIRDLE_JOINTS, JOINT_INDEX as J, SEGMENT_CHILD, SEGMENT_PARENT, rebuild, view_angle
 
 
 @dataclass(frozen=True)
@@ -71,12 +71,14 @@ def _fit(moments, thetas):
     return (total - scale * cross) / max(total, 1e-12), scale
 
 
+FIT_PAIRS = [(J[a], J[b]) for a, b in GIRDLE_JOINTS] + list(zip(SEGMENT_PARENT.tolist(), SEGMENT_CHILD.tolist()))
+
+
 def _pairs(visible, on):
     """What is compared: the visible joints, or the visible segment and girdle vectors (parent, child)."""
     if on == "joints":
         return None
-    pairs = [(J[a], J[b]) for a, b in GIRDLE_JOINTS] + list(zip(SEGMENT_PARENT, SEGMENT_CHILD))
-    return np.array([(a, b) for a, b in pairs if visible[a] and visible[b]]).T
+    return np.array([(a, b) for a, b in FIT_PAIRS if visible[a] and visible[b]]).T
 
 
 def _vectors(library, cand, lengths, girdle_scale, points, visible, on):
@@ -87,14 +89,10 @@ def _vectors(library, cand, lengths, girdle_scale, points, visible, on):
                        np.full(len(cand), girdle_scale))
         return base[:, visible], points[visible], True
     a, b = _pairs(visible, on)
-    segment_of = {(J[p], J[c]): j for j, (_, p, c) in enumerate(SEGMENTS)}
-    seg = np.array([segment_of.get((int(p), int(c)), -1) for p, c in zip(a, b)])
-    girdle = seg < 0
-    vectors = np.empty((len(cand), len(a), 3))
-    joints = library.joints[cand]
-    vectors[:, girdle] = (joints[:, b[girdle]] - joints[:, a[girdle]]) * girdle_scale
-    vectors[:, ~girdle] = library.unit_vectors[cand][:, seg[~girdle]] * lengths[seg[~girdle], None]
-    return vectors, points[b] - points[a], False
+    # the pairs in library.fit_basis order: girdle offsets, then segments
+    columns = [i for i, (p, c) in enumerate(FIT_PAIRS) if visible[p] and visible[c]]
+    scale = np.concatenate([np.full(len(GIRDLE_JOINTS), girdle_scale), lengths])[columns]
+    return library.fit_basis[cand][:, columns] * scale[:, None], points[b] - points[a], False
 
 
 def _parabola(r0, r1, r2):

@@ -124,21 +124,17 @@ def reconstruct(fig: Figure, library, *, top_k: int = 10, feet_on_floor: bool | 
         piv = rebuild(library.joints[pivotal], library.unit_vectors[pivotal].astype(np.float64),
                       lengths, girdle_scale) @ view_rotation(view_angle(k)).T
     else:
-        pool = found.postures if candidate is None else np.append(found.postures[found.postures != candidate],
-                                                                  candidate)
-        fit = rerank(library, pool, plane, fig.visible, k, lengths, girdle_scale, rr)
+        fit = rerank(library, found.postures, plane, fig.visible, k, lengths, girdle_scale, rr)
         ranked = fit.postures.tolist()[:top_k]
-        pick = 0 if candidate is None else int(np.flatnonzero(fit.postures == candidate)[0]) \
-            if candidate in fit.postures else None
-        if pick is None:  # a chosen candidate that fits too badly to be kept: fit it alone
-            fit = rerank(library, np.array([candidate]), plane, fig.visible, k, lengths, girdle_scale, rr)
-            pick = 0
-        pivotal, piv = int(fit.postures[pick]), fit.joints[pick]
         references, weights = fit.joints, fit.weights
+        scale = float(np.dot(fit.weights, fit.scale))
         if candidate is not None:
-            references, weights = piv[None], np.ones(1)
-        if rr.scale == "fit":
-            scale = float(np.dot(fit.weights, fit.scale)) if candidate is None else float(fit.scale[pick])
+            # the artist's choice, fitted on its own, is the only reference: its depths are wanted
+            fit = rerank(library, np.array([candidate]), plane, fig.visible, k, lengths, girdle_scale, rr)
+            references, weights, scale = fit.joints, np.ones(1), float(fit.scale[0])
+        pivotal, piv = int(fit.postures[0]), fit.joints[0]
+        if rr.scale != "fit":
+            scale = None
     t1 = time.perf_counter()
 
     physical = replace(options.physical, depth_signs=dict(depth_signs or {}))

@@ -130,6 +130,11 @@ class PostureLibrary:
         save_atomic(path, writer)
 
 
+def _npz_problem(exc: ValueError) -> str:
+    """What numpy's ValueError on loading an .npz means for the user."""
+    return "holds pickled objects, which are never loaded" if "pickle" in str(exc) else f"corrupt ({exc})"
+
+
 def load_library(path) -> PostureLibrary:
     """Read a library file; BadInput for anything that is not a sound library of this format."""
     path = Path(path)
@@ -148,8 +153,7 @@ def load_library(path) -> PostureLibrary:
     except BadInput:
         raise
     except ValueError as exc:
-        problem = "holds pickled objects, which are never loaded" if "pickle" in str(exc) else f"corrupt ({exc})"
-        raise BadInput(path, f"not a posture library: {problem}") from None
+        raise BadInput(path, f"not a posture library: {_npz_problem(exc)}") from None
     except (zipfile.BadZipFile, OSError, EOFError, KeyError) as exc:
         raise BadInput(path, f"not a posture library: corrupt or truncated ({exc.__class__.__name__})") from None
 
@@ -190,8 +194,7 @@ def load_positions(path) -> PostureLibrary:
     except BadInput:
         raise
     except ValueError as exc:
-        problem = "holds pickled objects, which are never loaded" if "pickle" in str(exc) else f"corrupt ({exc})"
-        raise BadInput(path, problem) from None
+        raise BadInput(path, _npz_problem(exc)) from None
     except (zipfile.BadZipFile, OSError, EOFError) as exc:
         raise BadInput(path, f"cannot read posture positions ({exc.__class__.__name__})") from None
     if joints.ndim != 3 or joints.shape[1:] != (len(JOINTS), 3):

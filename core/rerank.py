@@ -74,11 +74,10 @@ def _fit(moments, thetas):
 FIT_PAIRS = [(J[a], J[b]) for a, b in GIRDLE_JOINTS] + list(zip(SEGMENT_PARENT.tolist(), SEGMENT_CHILD.tolist()))
 
 
-def _pairs(visible, on):
-    """What is compared: the visible joints, or the visible segment and girdle vectors (parent, child)."""
-    if on == "joints":
-        return None
-    return np.array([(a, b) for a, b in FIT_PAIRS if visible[a] and visible[b]]).T
+def _pairs(visible):
+    """The visible segment and girdle vectors: their columns in FIT_PAIRS, and (parents, children)."""
+    columns = [i for i, (a, b) in enumerate(FIT_PAIRS) if visible[a] and visible[b]]
+    return columns, np.array([FIT_PAIRS[i] for i in columns]).T
 
 
 def _vectors(library, cand, lengths, girdle_scale, points, visible, on):
@@ -88,9 +87,7 @@ def _vectors(library, cand, lengths, girdle_scale, points, visible, on):
         base = rebuild(library.joints[cand], library.unit_vectors[cand].astype(np.float64), lengths,
                        np.full(len(cand), girdle_scale))
         return base[:, visible], points[visible], True
-    a, b = _pairs(visible, on)
-    # the pairs in library.fit_basis order: girdle offsets, then segments
-    columns = [i for i, (p, c) in enumerate(FIT_PAIRS) if visible[p] and visible[c]]
+    columns, (a, b) = _pairs(visible)     # library.fit_basis is in FIT_PAIRS order
     scale = np.concatenate([np.full(len(GIRDLE_JOINTS), girdle_scale), lengths])[columns]
     return library.fit_basis[cand][:, columns] * scale[:, None], points[b] - points[a], False
 
@@ -138,11 +135,11 @@ def rerank(library, candidates: np.ndarray, points: np.ndarray, visible: np.ndar
 
 def refit_scale(fit: Fit, points: np.ndarray, visible: np.ndarray, on: str = "segments") -> float:
     """The weighted scale of the kept fits against other image points (turns kept)."""
-    pairs = _pairs(visible, on)
-    if pairs is None:
+    if on == "joints":
         q, f, shift = fit.joints[:, visible], points[visible], True
     else:
-        q, f, shift = fit.joints[:, pairs[1]] - fit.joints[:, pairs[0]], points[pairs[1]] - points[pairs[0]], False
+        _, (a, b) = _pairs(visible)
+        q, f, shift = fit.joints[:, b] - fit.joints[:, a], points[b] - points[a], False
     # fit.joints are already in their camera frames: no further turn
     _, scale = _fit(_moments(q, f, shift), np.zeros((len(q), 1)))
     return float(np.dot(fit.weights, scale[:, 0]))

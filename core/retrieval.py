@@ -16,7 +16,6 @@ number. `tie_break="index"` is the plain rule: the lower posture number.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -45,12 +44,17 @@ class Retrieval:
         return int(self.postures[0])
 
 
+def mask_weight(dx, dy, opts: RetrievalOptions):
+    """G(x, y) of Sec. 3.1 at a bin offset dx and a view offset dy from the mask's centre."""
+    return np.exp(-np.square(dx) / (2 * opts.sigma_bins ** 2) - np.square(dy) / (2 * opts.sigma_views ** 2))
+
+
 def mask_lookup(a_f: int, dy: int, bins: int, opts: RetrievalOptions) -> np.ndarray:
     """G(x, k_F + dy) for every bin code x = 0..M, zero outside the mask (wrapping in x)."""
     m = opts.mask_size // 2
     codes = np.arange(bins + 1)
     dx = (codes - a_f + bins // 2) % bins - bins // 2          # wrapped signed bin distance
-    g = np.exp(-dx ** 2 / (2 * opts.sigma_bins ** 2) - dy ** 2 / (2 * opts.sigma_views ** 2))
+    g = mask_weight(dx, dy, opts)
     g[np.abs(dx) > m] = 0.0
     g[0] = 0.0                                                  # code 0 is never used
     return g.astype(np.float32)
@@ -88,8 +92,7 @@ def _integer_scores(codes, bins, a_f, voting, k, opts):
     weights = segment_weights(*opts.weights)
     m = opts.mask_size // 2
     cells = [(j, (k - 1 + dy) % N_VIEWS, (int(a_f[j]) - 1 + dx) % bins + 1,
-              np.uint16(round(_QUANTUM * weights[j] * math.exp(-dx * dx / (2 * opts.sigma_bins ** 2)
-                                                                - dy * dy / (2 * opts.sigma_views ** 2)))))
+              np.uint16(round(_QUANTUM * weights[j] * float(mask_weight(dx, dy, opts)))))
              for j in np.flatnonzero(voting) for dy in range(-m, m + 1) for dx in range(-m, m + 1)]
     n = codes.shape[2]
     total = np.zeros(n, dtype=np.uint16)

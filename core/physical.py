@@ -52,7 +52,7 @@ class PhysicalOptions:
     length_noise_px: float = 2.8                    # map: image-length noise of a segment, pixels
     length_noise_rel: float = 0.05                  # map: ... and relative (perspective, proportions)
     reference_spread: float = 0.25                  # map: spread of the references' depths, x l_j
-    grid: int = 61                                  # map: depth values tried per segment
+    grid: int = 41                                  # map: depth values tried per segment
     refine: int = 3                                 # map: rounds of a 10x finer grid around the best
 
 
@@ -95,8 +95,8 @@ def _choose(joints, segment, parent, child, near, far, references, weights, forc
     return near if d_near <= d_far else far
 
 
-def _map_depth(joints, segment, parent, child, d2, length, s, references, weights, forced, opts):
-    """The most probable segment vector given the figure and the references (beyond the paper).
+def _map_depths(joints, segments, d2, lengths, s, references, weights, forced, opts):
+    """The most probable segment vectors given the figure and the references (beyond the paper).
 
     Eq. (5) trusts the image length exactly, so 2 px of noise or a little
     perspective turns a segment that leans slightly toward the camera flat or
@@ -107,56 +107,65 @@ def _map_depth(joints, segment, parent, child, d2, length, s, references, weight
     (image length with its noise sigma_p, against the references' depths z_c
     as a mixture), over depths the joint limits allow; the image direction is
     kept exactly.
+
+    segments: [(name, parent, child)] of one stage, none of which moves a joint another's
+    limits look at (the girdle, the upper limbs, the lower limbs), so all are solved at once.
+    d2 (R, 2) image vectors in pixels, lengths (R,), forced [+1, -1 or None]. Returns (R, 3).
     """
-    observed = float(np.hypot(*d2)) / s
-    sigma_p = np.hypot(opts.length_noise_px / s, opts.length_noise_rel * length)
-    sigma_r = opts.reference_spread * length
-    z_ref = references[:, child, 2] - references[:, parent, 2]
-    direction = d2 / np.hypot(*d2) if np.hypot(*d2) > 0 else np.zeros(2)
+    names = [n for n, _, _ in segments]
+    parents, children = (np.array([seg[i] for seg in segments]) for i in (1, 2))
+    rows = np.arange(len(segments))
+    norm = np.hypot(d2[:, 0], d2[:, 1])
+    observed = norm / s
+    direction = d2 / np.where(norm > 0, norm, 1.0)[:, None]
+    sigma_p = np.hypot(opts.length_noise_px / s, opts.length_noise_rel * lengths)[:, None]
+    sigma_r = (opts.reference_spread * lengths)[:, None, None]
+    z_ref = (references[:, children, 2] - references[:, parents, 2]).T[:, None, :]     # (R, 1, K)
+    limited = [n != "torso" for n in names]    # the torso and the girdle offsets have no limits
 
-    def energy(z):
-        projected = np.sqrt(np.maximum(length * length - z * z, 0.0))
-        mix = np.exp(-(z[:, None] - z_ref[None]) ** 2 / (2 * sigma_r ** 2)) @ weights
-        return (projected - observed) ** 2 / (2 * sigma_p ** 2) - np.log(np.maximum(mix, 1e-300))
+    def energy(z):                                       # (R, G) depths -> (R, G)
+        projected = np.sqrt(np.maximum(lengths[:, None] ** 2 - z * z, 0.0))
+        mix = np.exp(-(z[:, :, None] - z_ref) ** 2 / (2 * sigma_r ** 2)) @ weights
+        return (projected - observed[:, None]) ** 2 / (2 * sigma_p ** 2) - np.log(np.maximum(mix, 1e-300))
 
-    def vector(z):
-        return np.array([*(direction * np.sqrt(max(length * length - z * z, 0.0))), z])
+    def allowed(z):                                      # (R, G) -> (R, G): each segment at its own depths
+        if not any(limited):
+            return np.ones(z.shape, dtype=bool)
+        projected = np.sqrt(np.maximum(lengths[:, None] ** 2 - z * z, 0.0))
+        trial = np.repeat(joints[None], z.shape[1], axis=0)
+        trial[:, children, :2] = joints[parents, :2] + direction * projected.T[:, :, None]
+        trial[:, children, 2] = joints[parents, 2] + z.T
+        return np.stack([segment_within_limits(trial, n) if lim else np.ones(z.shape[1], dtype=bool)
+                         for n, lim in zip(names, limited)])
 
-    def allowed(z):
-        if segment == "torso":       # the torso and the girdle offsets have no limits of their own
-            return np.ones(len(z), dtype=bool)
-        projected = np.sqrt(np.maximum(length * length - z * z, 0.0))
-        trial = np.repeat(joints[None], len(z), axis=0)
-        trial[:, child, :2] = joints[parent, :2] + direction * projected[:, None]
-        trial[:, child, 2] = joints[parent, 2] + z
-        return segment_within_limits(trial, segment)
-
-    z = length * _grid(opts.grid)
+    z = lengths[:, None] * _grid(opts.grid)
     e = energy(z)
     ok = allowed(z)
-    if ok.any():                     # where no depth is within the limits, the limits cannot choose
-        e = np.where(ok, e, np.inf)
-    i = int(np.argmin(e))
-    best_valid = z[i]
-    # refine around the best grid depth (finer grids on its neighbours, then a parabola's
-    # vertex), checking the limits once at the end
+    ok |= ~ok.any(1, keepdims=True)  # where no depth is within the limits, the limits cannot choose
+    e = np.where(ok, e, np.inf)
+    i = e.argmin(1)
+    # refine between the best grid depth's neighbours within the limits (the limits are taken to
+    # hold between two grid depths that pass them): finer grids, then a parabola's vertex
+    last = z.shape[1] - 1
+    lo = z[rows, np.where(ok[rows, np.maximum(i - 1, 0)], np.maximum(i - 1, 0), i)]
+    hi = z[rows, np.where(ok[rows, np.minimum(i + 1, last)], np.minimum(i + 1, last), i)]
     for _ in range(opts.refine):
-        lo, hi = z[max(i - 1, 0)], z[min(i + 1, len(z) - 1)]
-        z = lo + (hi - lo) * _FINE
+        z = lo[:, None] + (hi - lo)[:, None] * _FINE
         e = energy(z)
-        i = int(np.argmin(e))
-    z_best = z[i]
-    if 0 < i < len(z) - 1:
-        e0, e1, e2 = e[i - 1:i + 2]
-        if e0 - 2 * e1 + e2 > 0:
-            vertex = z[i] + 0.5 * (e0 - e2) / (e0 - 2 * e1 + e2) * (z[i + 1] - z[i])
-            if energy(np.array([vertex]))[0] <= e1:
-                z_best = vertex
-    if ok.any() and not allowed(np.array([z_best]))[0]:
-        z_best = best_valid
-    vec = vector(z_best)
-    if forced in (1, -1) and vec[2] * forced < 0:   # the user's flip: the same lean, mirrored in depth
-        vec[2] = -vec[2]
+        i = e.argmin(1)
+        lo, hi = z[rows, np.maximum(i - 1, 0)], z[rows, np.minimum(i + 1, len(_FINE) - 1)]
+    z_best = z[rows, i]
+    c = np.clip(i, 1, z.shape[1] - 2)
+    e0, e1, e2 = e[rows, c - 1], e[rows, c], e[rows, c + 1]
+    curve = e0 - 2 * e1 + e2
+    with np.errstate(invalid="ignore"):
+        vertex = z[rows, c] + 0.5 * (e0 - e2) / np.where(curve > 0, curve, 1.0) * (z[rows, c + 1] - z[rows, c])
+        better = (i == c) & (curve > 0) & (energy(vertex[:, None])[:, 0] <= e1)
+    z_best = np.where(better, vertex, z_best)
+    vec = np.concatenate([direction * np.sqrt(np.maximum(lengths ** 2 - z_best ** 2, 0.0))[:, None],
+                          z_best[:, None]], axis=1)
+    flip = np.array([f in (1, -1) and v * f < 0 for f, v in zip(forced, vec[:, 2])])
+    vec[flip, 2] *= -1               # the user's flip: the same lean, mirrored in depth
     return vec
 
 
@@ -187,39 +196,67 @@ def reconstruct_physical(points: np.ndarray, visible: np.ndarray, lengths: np.nd
                                             / np.linalg.norm(ref_torso, axis=1), MIN_COS_BETA1))
     s = float(np.hypot(*d_torso) / (lengths[0] * cos_b1)) if scale is None else float(scale)  # Eq. (3), j = 1
 
-    def place(name, parent, child, d2, length, target):
-        forced = opts.depth_signs.get(name)
-        if d2 is None:                                   # hidden: the pivotal direction
-            vec = target / max(np.linalg.norm(target), 1e-12) * length
-            if forced in (1, -1) and vec[2] * forced < 0:
-                vec[2] = -vec[2]
-        elif opts.depth == "map":
-            vec = _map_depth(out, name, parent, child, d2, length, s, references, weights, forced, opts)
-            if vec[2] == 0.0:
-                flat.append(name)
-        else:
-            near, far, is_flat = _depth_candidates(d2, length, s)
-            if is_flat:
-                flat.append(name)
-            vec = _choose(out, name, parent, child, near, far, references, weights, forced)
+    def segment(j):
+        name, parent, child = SEGMENTS[j]
+        return name, J[parent], J[child]
+
+    def place(j, vec):
+        name, parent, child = segment(j)
         out[child] = out[parent] + vec
         signs[name] = int(np.sign(np.round(vec[2], 12)))
 
-    # the torso, then the girdle joints it carries, then the limbs (Sec. 3.2.1's order)
-    seg_name, p, c = SEGMENTS[0]
-    place(seg_name, J[p], J[c], d_torso, lengths[0], piv_torso)
-    for anchor, joint in GIRDLE_JOINTS:
-        a, g = J[anchor], J[joint]
-        offset = pivotal[g] - pivotal[a]
-        if opts.girdle == "figure" and visible[g] and opts.depth == "map":
-            offset = _map_depth(out, "torso", a, g, points[g] - points[a], np.linalg.norm(offset), s,
-                                references, weights, None, opts)
-        elif opts.girdle == "figure" and visible[g]:
-            near, far, _ = _depth_candidates(points[g] - points[a], np.linalg.norm(offset), s)
-            offset = near if far is None or np.sign(offset[2]) >= 0 else far
-        out[g] = out[a] + offset
-    for j, (name, parent, child) in enumerate(SEGMENTS[1:], start=1):
-        p, c = J[parent], J[child]
-        d2 = points[c] - points[p] if visible[p] and visible[c] else None
-        place(name, p, c, d2, lengths[j], pivotal[c] - pivotal[p])
+    def pivotal_direction(j):                            # a hidden segment
+        name, parent, child = segment(j)
+        target = pivotal[child] - pivotal[parent]
+        vec = target / max(np.linalg.norm(target), 1e-12) * lengths[j]
+        if opts.depth_signs.get(name) in (1, -1) and vec[2] * opts.depth_signs[name] < 0:
+            vec[2] = -vec[2]
+        return vec
+
+    def girdle():
+        pairs = [(J[a], J[g]) for a, g in GIRDLE_JOINTS]
+        offsets = [pivotal[g] - pivotal[a] for a, g in pairs]
+        seen = [i for i, (_, g) in enumerate(pairs) if opts.girdle == "figure" and visible[g]]
+        if seen and opts.depth == "map":
+            vecs = _map_depths(out, [("torso", *pairs[i]) for i in seen],
+                               np.array([points[pairs[i][1]] - points[pairs[i][0]] for i in seen]),
+                               np.array([np.linalg.norm(offsets[i]) for i in seen]), s, references, weights,
+                               [None] * len(seen), opts)
+            for i, vec in zip(seen, vecs):
+                offsets[i] = vec
+        else:
+            for i in seen:
+                a, g = pairs[i]
+                near, far, _ = _depth_candidates(points[g] - points[a], np.linalg.norm(offsets[i]), s)
+                offsets[i] = near if far is None or np.sign(offsets[i][2]) >= 0 else far
+        for (a, g), offset in zip(pairs, offsets):
+            out[g] = out[a] + offset
+
+    # the torso, then the girdle joints it carries, then the limbs (Sec. 3.2.1's order); the
+    # segments of a stage do not limit one another, so each stage is solved at once
+    for stage in ((0,), (1, 2, 3, 4), (5, 6, 7, 8)):
+        if stage[0] == 1:
+            girdle()
+        seen = []
+        for j in stage:
+            _, parent, child = segment(j)
+            if j == 0 or (visible[parent] and visible[child]):
+                seen.append(j)
+            else:
+                place(j, pivotal_direction(j))
+        d2 = np.array([d_torso if j == 0 else points[segment(j)[2]] - points[segment(j)[1]] for j in seen])
+        forced = [opts.depth_signs.get(SEGMENT_NAMES[j]) for j in seen]
+        if opts.depth == "map":
+            vecs = _map_depths(out, [segment(j) for j in seen], d2, lengths[seen], s, references, weights,
+                               forced, opts) if seen else []
+            flat += [SEGMENT_NAMES[j] for j, vec in zip(seen, vecs) if vec[2] == 0.0]
+            for j, vec in zip(seen, vecs):
+                place(j, vec)
+            continue
+        for j, d, f in zip(seen, d2, forced):           # the paper: Eq. (5), then a sign rule per segment
+            name, parent, child = segment(j)
+            near, far, is_flat = _depth_candidates(d, lengths[j], s)
+            if is_flat:
+                flat.append(name)
+            place(j, _choose(out, name, parent, child, near, far, references, weights, f))
     return PhysicalResult(out, s, {n: signs[n] for n in SEGMENT_NAMES}, flat)

@@ -20,7 +20,7 @@ from .errors import BadInput
 from .figure import Figure
 from .physical import PhysicalOptions, reconstruct_physical
 from .rerank import RerankOptions, refit_scale, rerank
-from .retrieval import RetrievalOptions, retrieve, scores
+from .retrieval import RetrievalOptions, retrieve, scores, shortlist
 
 RESULT_FORMAT = "posture-result/1"
 
@@ -110,21 +110,24 @@ def reconstruct(fig: Figure, library, *, top_k: int = 10, feet_on_floor: bool | 
     t0 = time.perf_counter()
     plane, alpha, voting = figure_angles(fig)
     rr = options.rerank
-    # with re-ranking the fit orders the pool: ties need no finer rule than the posture number
-    found = retrieve(library, alpha, voting, fig.root_direction, max(top_k, rr.pool if rr else 0),
-                     replace(options.retrieval, tie_break="index") if rr else options.retrieval)
-    k = found.root_direction
-    table_score = dict(zip(found.postures.tolist(), found.scores.tolist()))
-    lengths, girdle_scale = segment_lengths_for(fig, library.segment_lengths[found.pivotal])
+    if rr is None:
+        found = retrieve(library, alpha, voting, fig.root_direction, top_k, options.retrieval)
+        k, pool = found.root_direction, found.postures
+    else:
+        # the fit orders the candidates: the table only has to shortlist them
+        k = fig.root_direction if fig.root_direction != "auto" else \
+            retrieve(library, alpha, voting, "auto", 1, options.retrieval).root_direction
+        pool = shortlist(library, alpha, voting, k, rr.pool, options.retrieval)
+    lengths, girdle_scale = segment_lengths_for(fig, library.segment_lengths[pool[0]])
 
     scale = references = weights = None
     if rr is None:
-        ranked = found.postures[:top_k].tolist()
+        ranked = pool[:top_k].tolist()
         pivotal = ranked[0] if candidate is None else int(candidate)
         piv = rebuild(library.joints[pivotal], library.unit_vectors[pivotal].astype(np.float64),
                       lengths, girdle_scale) @ view_rotation(view_angle(k)).T
     else:
-        fit = rerank(library, found.postures, plane, fig.visible, k, lengths, girdle_scale, rr)
+        fit = rerank(library, pool, plane, fig.visible, k, lengths, girdle_scale, rr)
         ranked = fit.postures.tolist()[:top_k]
         references, weights = fit.joints, fit.weights
         scale = float(np.dot(fit.weights, fit.scale))
@@ -165,10 +168,9 @@ def reconstruct(fig: Figure, library, *, top_k: int = 10, feet_on_floor: bool | 
         joints, floor = apply_feet_on_floor(joints, options.floor)
     t2 = time.perf_counter()
 
-    missing = [i for i in ranked + [pivotal] if i not in table_score]
-    if missing:
-        all_scores = scores(library.codes, library.bins, alpha, voting, k, options.retrieval)
-        table_score.update((i, float(all_scores[i])) for i in missing)
+    shown = np.array(ranked + [pivotal])
+    table_score = dict(zip(shown.tolist(), scores(library.codes[:, :, shown], library.bins, alpha, voting, k,
+                                                  options.retrieval).tolist()))
     return Result(
         joints3d=joints, root_direction=k, pivotal=pivotal, pivotal_score=table_score[pivotal],
         pivotal_source=library.source(pivotal), pivotal_frame=int(library.frame[pivotal]),

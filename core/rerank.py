@@ -25,7 +25,7 @@ from .body import GIRDLE_JOINTS, JOINT_INDEX as J, SEGMENT_CHILD, SEGMENT_PARENT
 class RerankOptions:
     pool: int = 4096              # table candidates fitted
     turn_deg: float = 30.0        # +- range of the continuous turn around the root direction
-    turn_steps: int = 13          # grid over that range (then refined by a parabola)
+    turn_steps: int = 7           # grid over that range (then refined by a parabola)
     turn_polish: int = 6          # further parabola steps for the kept fits
     keep: int = 16                # best fits kept as references
     temperature: float = 1.0      # weight = exp(-(r - r_best) / (temperature * r_best))
@@ -61,12 +61,13 @@ def _moments(q, f, centre):
 
 
 def _fit(moments, thetas):
-    """Relative residual and scale of each candidate's fit at turns thetas ((1, T) or (n, T))."""
+    """Relative residual and scale of each candidate's fit at turns thetas, (T, 1) for the same
+    T turns of all n candidates or (T, n) for each its own: both (T, n), candidates innermost
+    (numpy is slow on short inner loops)."""
     a_x, a_z, a_y, s_xx, s_xz, s_zz, s_yy, total = moments
-    c, s = np.cos(thetas), np.sin(thetas)
-    cross = a_x[:, None] * c - a_z[:, None] * s + a_y[:, None]
-    norm = s_xx[:, None] * c * c - 2 * s_xz[:, None] * c * s + s_zz[:, None] * s * s + s_yy[:, None]
-    cross = np.maximum(cross, 0)
+    c, s = np.cos(thetas).astype(a_x.dtype), np.sin(thetas).astype(a_x.dtype)
+    cross = np.maximum(a_x * c - a_z * s + a_y, 0)
+    norm = s_xx * (c * c) - 2 * s_xz * (c * s) + s_zz * (s * s) + s_yy
     scale = cross / np.maximum(norm, 1e-12)
     return (total - scale * cross) / max(total, 1e-12), scale
 
@@ -75,21 +76,37 @@ FIT_PAIRS = [(J[a], J[b]) for a, b in GIRDLE_JOINTS] + list(zip(SEGMENT_PARENT.t
 
 
 def _pairs(visible):
-    """The visible segment and girdle vectors: their columns in FIT_PAIRS, and (parents, children)."""
-    columns = [i for i, (a, b) in enumerate(FIT_PAIRS) if visible[a] and visible[b]]
-    return columns, np.array([FIT_PAIRS[i] for i in columns]).T
+    """The visible segment and girdle vectors of FIT_PAIRS: (parents, children)."""
+    return np.array([(a, b) for a, b in FIT_PAIRS if visible[a] and visible[b]]).T
 
 
-def _vectors(library, cand, lengths, girdle_scale, points, visible, on):
-    """The candidates' compared vectors with the figure's lengths (n, V, 3), the figure's (V, 2), and
-    whether the fit has a shift. Segment vectors need no rebuilt posture: unit vector x length."""
-    if on == "joints":
-        base = rebuild(library.joints[cand], library.unit_vectors[cand].astype(np.float64), lengths,
-                       np.full(len(cand), girdle_scale))
-        return base[:, visible], points[visible], True
-    columns, (a, b) = _pairs(visible)     # library.fit_basis is in FIT_PAIRS order
-    scale = np.concatenate([np.full(len(GIRDLE_JOINTS), girdle_scale), lengths])[columns]
-    return library.fit_basis[cand][:, columns] * scale[:, None], points[b] - points[a], False
+def _basis_moments(library, cand, lengths, girdle_scale, points, visible):
+    """_moments of the segment and girdle vectors (no shift), straight from the gathered fit
+    basis: each sum is a product with a 13-vector that holds the figure's vectors and lengths
+    (0 for a pair not seen), so no per-candidate vectors are formed. float32, as the basis."""
+    seen = np.array([visible[a] and visible[b] for a, b in FIT_PAIRS])
+    a, b = np.array(FIT_PAIRS).T
+    f = np.where(seen[:, None], points[b] - points[a], 0.0)
+    w = np.where(seen, np.concatenate([np.full(len(GIRDLE_JOINTS), girdle_scale), lengths]), 0.0)
+    g = np.take(library.fit_basis, cand, axis=0)                  # (n, 13, 3)
+    n, v = len(cand), len(FIT_PAIRS)
+    linear = np.zeros((v, 3, 3), dtype=np.float32)                # -> x . f_u, z . f_u, y . f_v
+    linear[:, 0, 0], linear[:, 2, 1], linear[:, 1, 2] = w * f[:, 0], w * f[:, 0], w * f[:, 1]
+    a_x, a_z, a_y = linear.reshape(-1, 3).T @ g.reshape(n, -1).T      # rows: contiguous
+    w2 = (w * w).astype(np.float32)
+    square = np.zeros((v, 3, 3), dtype=np.float32)                # -> |x|^2, |y|^2, |z|^2
+    square[:, 0, 0], square[:, 1, 1], square[:, 2, 2] = w2, w2, w2
+    s_xx, s_yy, s_zz = square.reshape(-1, 3).T @ (g * g).reshape(n, -1).T
+    s_xz = (g[..., 0] * g[..., 2]) @ w2
+    return a_x, a_z, a_y, s_xx, s_xz, s_zz, s_yy, float((f ** 2).sum())
+
+
+def _vectors(library, cand, lengths, girdle_scale, points, visible):
+    """For fit_on="joints": the candidates rebuilt with the figure's lengths and the figure's
+    visible joints (both compared with a free shift)."""
+    base = rebuild(library.joints[cand], library.unit_vectors[cand].astype(np.float64), lengths,
+                   np.full(len(cand), girdle_scale))
+    return base[:, visible], points[visible]
 
 
 def _parabola(r0, r1, r2):
@@ -99,30 +116,42 @@ def _parabola(r0, r1, r2):
     return np.clip(np.where(denom > 1e-18, 0.5 * (r0 - r2) / safe, 0.0), -1, 1)
 
 
+def _best(residual, cand, keep):
+    """Positions of the `keep` smallest residuals, smallest first, ties to the lower posture number."""
+    if len(residual) > 4 * keep:
+        cut = residual[np.argpartition(residual, keep - 1)[:keep]].max()
+        near = np.flatnonzero(residual <= cut)
+    else:
+        near = np.arange(len(residual))
+    return near[np.lexsort((cand[near], residual[near]))][:keep]
+
+
 def rerank(library, candidates: np.ndarray, points: np.ndarray, visible: np.ndarray, k: int,
            lengths: np.ndarray, girdle_scale: float, opts: RerankOptions = RerankOptions()) -> Fit:
     """Fit every candidate to the figure's image-plane points (14, 2) and rank them by residual."""
     cand = np.asarray(candidates[: opts.pool])
-    q, f, shift = _vectors(library, cand, lengths, girdle_scale, points, visible, opts.fit_on)
-    moments = _moments(q, f, shift)
+    if opts.fit_on == "joints":
+        moments = _moments(*_vectors(library, cand, lengths, girdle_scale, points, visible), True)
+    else:
+        moments = _basis_moments(library, cand, lengths, girdle_scale, points, visible)
     half = np.radians(opts.turn_deg)
     thetas = view_angle(k) + np.linspace(-half, half, opts.turn_steps)
-    residual, _ = _fit(moments, thetas[None, :])
+    residual, _ = _fit(moments, thetas[:, None])                 # (T, n)
     # refine each candidate's turn by a parabola through its best grid point and their neighbours
     step = thetas[1] - thetas[0]
-    i = np.clip(residual.argmin(1), 1, opts.turn_steps - 2)
+    i = np.clip(residual.argmin(0), 1, opts.turn_steps - 2)
     rows = np.arange(len(cand))
-    theta = thetas[i] + _parabola(*(residual[rows, i + d] for d in (-1, 0, 1))) * step
-    res, sc = (a[:, 0] for a in _fit(moments, theta[:, None]))
-    order = np.lexsort((cand, res))[: opts.keep]
+    theta = thetas[i] + _parabola(*(residual[i + d, rows] for d in (-1, 0, 1))) * step
+    res = _fit(moments, theta[None])[0][0]
+    order = _best(res, cand, opts.keep)
     # the kept ones: a few more parabola steps on shrinking brackets make the turn exact
-    kept = tuple(m[order] if isinstance(m, np.ndarray) else m for m in moments)
+    kept = tuple(m[order].astype(np.float64) if isinstance(m, np.ndarray) else m for m in moments)
     t, h = theta[order], step / 2
     for _ in range(opts.turn_polish):
-        r = _fit(kept, t[:, None] + np.array([-h, 0.0, h]))[0]
-        t = t + _parabola(r[:, 0], r[:, 1], r[:, 2]) * h
+        r = _fit(kept, t + np.array([-h, 0.0, h])[:, None])[0]
+        t = t + _parabola(r[0], r[1], r[2]) * h
         h /= 4
-    res_k, sc_k = (a[:, 0] for a in _fit(kept, t[:, None]))
+    res_k, sc_k = (a[0] for a in _fit(kept, t[None]))
     again = np.lexsort((cand[order], res_k))
     order, t, res_k, sc_k = order[again], t[again], res_k[again], sc_k[again]
     # the kept candidates, rebuilt with the figure's lengths, in their own camera frames
@@ -138,8 +167,8 @@ def refit_scale(fit: Fit, points: np.ndarray, visible: np.ndarray, on: str = "se
     if on == "joints":
         q, f, shift = fit.joints[:, visible], points[visible], True
     else:
-        _, (a, b) = _pairs(visible)
+        a, b = _pairs(visible)
         q, f, shift = fit.joints[:, b] - fit.joints[:, a], points[b] - points[a], False
     # fit.joints are already in their camera frames: no further turn
-    _, scale = _fit(_moments(q, f, shift), np.zeros((len(q), 1)))
-    return float(np.dot(fit.weights, scale[:, 0]))
+    _, scale = _fit(_moments(q, f, shift), np.zeros((1, 1)))
+    return float(np.dot(fit.weights, scale[0]))

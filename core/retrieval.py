@@ -16,6 +16,7 @@ number. `tie_break="index"` is the plain rule: the lower posture number.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,15 +50,19 @@ def mask_weight(dx, dy, opts: RetrievalOptions):
     return np.exp(-np.square(dx) / (2 * opts.sigma_bins ** 2) - np.square(dy) / (2 * opts.sigma_views ** 2))
 
 
+@functools.lru_cache(maxsize=4096)
 def mask_lookup(a_f: int, dy: int, bins: int, opts: RetrievalOptions) -> np.ndarray:
-    """G(x, k_F + dy) for every bin code x = 0..M, zero outside the mask (wrapping in x)."""
+    """G(x, k_F + dy) for every bin code x = 0..M, zero outside the mask (wrapping in x). Read-only:
+    the tables are few and asked for again and again."""
     m = opts.mask_size // 2
     codes = np.arange(bins + 1)
     dx = (codes - a_f + bins // 2) % bins - bins // 2          # wrapped signed bin distance
     g = mask_weight(dx, dy, opts)
     g[np.abs(dx) > m] = 0.0
     g[0] = 0.0                                                  # code 0 is never used
-    return g.astype(np.float32)
+    g = g.astype(np.float32)
+    g.flags.writeable = False
+    return g
 
 
 def scores(codes: np.ndarray, bins: int, alpha: np.ndarray, voting: np.ndarray, k: int,
@@ -77,40 +82,84 @@ def scores(codes: np.ndarray, bins: int, alpha: np.ndarray, voting: np.ndarray, 
     return total
 
 
-_QUANTUM = 1000          # integer score units per unit of S (the fast pass)
-_CHUNK = 1 << 15
+_CHUNK = 1 << 15         # postures per pass of the fast scores: the working arrays stay in the cache
+
+
+@functools.lru_cache(maxsize=32)
+def _mask_levels(opts: RetrievalOptions, bins: int):
+    """The mask's cells grouped by weight, largest first: [(weight step, [(dx, dy), ...]), ...].
+
+    S_ij, the largest covered weight, is the sum over levels l of (w_l - w_(l-1)) times
+    "some cell of weight >= w_l is covered" (w_0 = 0): a sum of yes/no tests.
+    Cells that wrap onto one another (a mask wider than the table) count once, at their largest weight.
+    """
+    m = opts.mask_size // 2
+    cells = {}
+    for dy in range(-m, m + 1):
+        for dx in range(-m, m + 1):
+            key = (dx % bins, dy % N_VIEWS)
+            cells[key] = max(cells.get(key, 0.0), float(mask_weight(dx, dy, opts)))
+    weights = sorted(set(cells.values()), reverse=True)
+    return tuple((w - (weights[i + 1] if i + 1 < len(weights) else 0.0),
+                  tuple(c for c, wc in cells.items() if wc == w)) for i, w in enumerate(weights))
 
 
 def _integer_scores(codes, bins, a_f, voting, k, opts):
-    """round(1000 W_j S_ij) summed over segments, uint16, for every posture: the fast pass.
+    """About 65000 S_i / sum W_j, uint16, for every posture: the fast pass, its largest error in
+    those units, and the units per unit of S.
 
-    Equality tests on the byte codes are an order of magnitude faster than
-    table lookups, and the mask covers few codes: for each covered view and
-    bin offset, postures with that code get that cell's weight (the largest
-    over cells is kept). Each term is off by at most half a unit.
+    A level of S_ij is one "any of these cells" test and a cell one equality test on the byte
+    codes, done for the nine segments at once (an order of magnitude faster than table
+    lookups). Segments of equal weight W_j (torso, upper, lower limbs) are counted together and
+    the counts weighed by round(units x level step x W_j): each such term is off by half a unit
+    per segment at most. A hidden segment looks for code 0, which no posture has.
     """
+    levels = _mask_levels(opts, bins)
     weights = segment_weights(*opts.weights)
-    m = opts.mask_size // 2
-    cells = [(j, (k - 1 + dy) % N_VIEWS, (int(a_f[j]) - 1 + dx) % bins + 1,
-              np.uint16(round(_QUANTUM * weights[j] * float(mask_weight(dx, dy, opts)))))
-             for j in np.flatnonzero(voting) for dy in range(-m, m + 1) for dx in range(-m, m + 1)]
+    quantum = 65000.0 / max(float(weights[voting].sum()), 1e-9)
+    runs = [slice(i, j) for i, j in _runs(weights)]            # segments of equal weight
+    targets = [np.where(voting, (a_f - 1 + dx) % bins + 1, 0).astype(np.uint8)[:, None]
+               for _, cells in levels for dx, _ in cells]
     n = codes.shape[2]
     total = np.zeros(n, dtype=np.uint16)
-    for start in range(0, n, _CHUNK):      # chunks that stay in the cache across the many passes
+    for start in range(0, n, _CHUNK):
         stop = min(start + _CHUNK, n)
-        part = total[start:stop]
-        best = np.empty(stop - start, dtype=np.uint16)
-        hit = np.empty(stop - start, dtype=np.uint16)
-        eq = np.empty(stop - start, dtype=bool)
-        for i, (j, view, code, value) in enumerate(cells):
-            if i == 0 or cells[i - 1][0] != j:
-                best[:] = 0
-            np.equal(codes[j, view, start:stop], code, out=eq)
-            np.multiply(eq, value, out=hit)
-            np.maximum(best, hit, out=best)
-            if i == len(cells) - 1 or cells[i + 1][0] != j:
-                part += best
-    return total
+        hit = np.zeros((codes.shape[0], stop - start), dtype=bool)
+        eq = np.empty_like(hit)
+        term = np.empty(stop - start, dtype=np.uint16)
+        cell = 0
+        for step, cells in levels:
+            for _, dy in cells:
+                np.equal(codes[:, (k - 1 + dy) % N_VIEWS, start:stop], targets[cell], out=eq)
+                np.logical_or(hit, eq, out=hit)
+                cell += 1
+            for run in runs:
+                value = int(round(quantum * step * weights[run.start]))
+                np.multiply(hit[run].sum(0, dtype=np.uint8), value, out=term, dtype=np.uint16)
+                total[start:stop] += term
+    return total, 0.5 * len(levels) * len(weights) + 1, quantum
+
+
+def _runs(values):
+    """(start, stop) of each run of equal consecutive values."""
+    edges = [0] + [i for i in range(1, len(values)) if values[i] != values[i - 1]] + [len(values)]
+    return list(zip(edges[:-1], edges[1:]))
+
+
+def _threshold(values: np.ndarray, top_k: int) -> int:
+    """A value t with at least top_k of `values` >= t, and usually not many more: the top_k-th
+    largest on a small library, estimated from a sample (then checked) on a large one."""
+    n = len(values)
+    if n <= 32 * top_k or n < 1 << 17:
+        return int(np.partition(values, n - top_k)[n - top_k])
+    sample = values[:: n // (1 << 14)]
+    rank = max(1, int(np.ceil(2 * top_k * len(sample) / n)))    # twice the share: rarely a retry
+    while rank < len(sample):
+        t = int(np.partition(sample, len(sample) - rank)[len(sample) - rank])
+        if np.count_nonzero(values >= t) >= top_k:
+            return t
+        rank = min(2 * rank, len(sample))
+    return int(values.min())
 
 
 def angle_error(unit_vectors: np.ndarray, alpha: np.ndarray, voting: np.ndarray, k: int,
@@ -124,26 +173,36 @@ def angle_error(unit_vectors: np.ndarray, alpha: np.ndarray, voting: np.ndarray,
 
 
 def _ranked(library, alpha, voting, k, top_k, opts):
-    n = len(library)
-    top_k = min(top_k, n)
+    top_k = min(top_k, len(library))
     # the fast integer pass, then exact scores for every posture that can still be in the top K:
-    # with each of <= 9 terms off by <= 1/2 unit, those are within 9 units of the K-th best
-    fast = _integer_scores(library.codes, library.bins, quantise(alpha, library.bins), voting, k, opts)
-    near = np.flatnonzero(fast >= int(np.partition(fast, n - top_k)[n - top_k]) - 9)
+    # those within the fast pass's error (twice: the K-th best's and their own) of the K-th best
+    fast, error, _ = _integer_scores(library.codes, library.bins, quantise(alpha, library.bins), voting, k, opts)
+    near = np.flatnonzero(fast >= _threshold(fast, top_k) - int(np.ceil(2 * error)))
     exact = scores(library.codes[:, :, near], library.bins, alpha, voting, k, opts)
     # every posture scoring at least the k-th best is in the pool, ties included
     kth = np.partition(exact, len(near) - top_k)[len(near) - top_k]
-    pool = near[exact >= kth]
-    s = np.zeros(n, dtype=np.float32)
-    s[pool] = exact[exact >= kth]
+    pool, s = near[exact >= kth], exact[exact >= kth]
     if opts.tie_break == "angle":
         err = angle_error(library.unit_vectors[pool], alpha, voting, k, opts)
-        order = np.lexsort((pool, err, -s[pool]))
+        order = np.lexsort((pool, err, -s))
     else:
         err = np.zeros(len(pool))
-        order = np.lexsort((pool, -s[pool]))
+        order = np.lexsort((pool, -s))
     best = order[:top_k]
-    return pool[best], s[pool[best]], err[best[0]]
+    return pool[best], s[best], err[best[0]]
+
+
+def shortlist(library, alpha: np.ndarray, voting: np.ndarray, k: int, size: int,
+              opts: RetrievalOptions = RetrievalOptions()) -> np.ndarray:
+    """The `size` postures of the best table scores at view k, by the fast pass alone (ties to
+    the lower number): candidates for a finer ranking (core.rerank), which needs no exact order.
+    A posture is left out only for a score below the size-th best's by less than the fast pass's
+    rounding (0.007 of a unit of S with the default mask)."""
+    size = min(size, len(library))
+    fast, _, _ = _integer_scores(library.codes, library.bins, quantise(alpha, library.bins), voting, k, opts)
+    near = np.flatnonzero(fast >= _threshold(fast, size))
+    best = np.argsort(np.iinfo(np.uint16).max - fast[near], kind="stable")[:size]   # radix sort of 16 bits
+    return near[best]
 
 
 def retrieve(library, alpha: np.ndarray, voting: np.ndarray, root_direction, top_k: int = 10,

@@ -138,3 +138,33 @@ def test_hidden_segments_do_not_vote():
     pts[4] = np.nan                                   # left wrist hidden
     _, alpha, voting = figure_angles(Figure("h", pts))
     assert not voting[5] and voting.sum() == 8        # left_lower_arm is segment 5
+
+
+@pytest.mark.parametrize("opts", [RetrievalOptions(), RetrievalOptions(tie_break="index"),
+                                  RetrievalOptions(mask_size=5, sigma_bins=2.0, sigma_views=0.7),
+                                  RetrievalOptions(mask_size=15, weights=(1.0, 0.5, 0.25))])
+def test_fast_retrieval_ranks_as_the_exact_scores(opts):
+    """The fast pass only shortlists: the top K are the exact scores' top K, ties in order."""
+    rng = np.random.default_rng(3)
+    library = PostureLibrary.from_joints(random_postures(4000, seed=5))
+    for trial in range(12):
+        alpha = rng.uniform(0, 2 * math.pi, 9)
+        voting = rng.random(9) > 0.15
+        k = int(rng.integers(1, 9))
+        exact = scores(library.codes, M, alpha, voting, k, opts)
+        found = retrieve(library, alpha, voting, k, 50, opts)
+        assert np.array_equal(found.scores, exact[found.postures])
+        kth = np.sort(exact)[::-1][49]
+        assert set(np.flatnonzero(exact > kth)) <= set(found.postures.tolist())
+        assert np.all(found.scores >= kth) and np.all(np.diff(found.scores) <= 0)
+        if opts.tie_break == "index":
+            assert found.postures.tolist() == np.lexsort((np.arange(len(exact)), -exact))[:50].tolist()
+
+
+def test_fast_threshold_on_a_large_library_keeps_the_top():
+    from core.retrieval import _threshold
+    values = np.random.default_rng(0).integers(0, 60000, 1 << 20).astype(np.uint16)
+    for top_k in (1, 100, 4096, 200_000):
+        t = _threshold(values, top_k)
+        assert np.count_nonzero(values >= t) >= top_k
+        assert t >= np.sort(values)[::-1][min(len(values) - 1, 4 * top_k)]   # and not far below the K-th

@@ -1,7 +1,8 @@
 """Speed and memory: time per figure against library size, the tables against a brute-force scan,
 library build rates and load time.
 
-    .venv/bin/python benchmarks/speed.py ../shared/data/mocap [--sizes 20000 100000 1000000] [--figures 100]
+    .venv/bin/python benchmarks/speed.py ../shared/data/mocap [--sizes 20000 ... 1000000] [--figures 100]
+                                         [--brute-sizes 20000 100000 1000000] [--plot docs/images/speed.svg]
 
 The large libraries are grown from the VARIED split's library (real clips,
 every 2nd frame) by resampling its postures with 1 cm of Gaussian noise per
@@ -56,20 +57,28 @@ def grow(base: PostureLibrary, size: int, seed=1) -> PostureLibrary:
 
 
 def time_per_figure(library, figs, options, repeat=1):
+    """(ms per figure, mean PA-MPJPE, mean ms of each stage: tables, re-ranking, depths and feet)."""
     reconstruct(figs[0][0], library, options=options)          # warm: derived arrays, caches
-    errors, t0 = [], time.perf_counter()
+    errors, stages, t0 = [], [], time.perf_counter()
     for _ in range(repeat):
         for fig, truth, height in figs:
-            errors.append(pa_mpjpe_mm(reconstruct(fig, library, options=options).joints3d, truth, height))
-    return (time.perf_counter() - t0) / (len(figs) * repeat) * 1e3, float(np.mean(errors))
+            result = reconstruct(fig, library, options=options)
+            errors.append(pa_mpjpe_mm(result.joints3d, truth, height))
+            t = result.timings_ms
+            stages.append((t["tables"], t["retrieve"] - t["tables"], t["reconstruct"]))
+    return ((time.perf_counter() - t0) / (len(figs) * repeat) * 1e3, float(np.mean(errors)),
+            np.mean(stages, axis=0))
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("mocap")
-    parser.add_argument("--sizes", nargs="+", type=int, default=[20_000, 100_000, 1_000_000])
+    parser.add_argument("--sizes", nargs="+", type=int,
+                        default=[20_000, 50_000, 100_000, 200_000, 500_000, 1_000_000])
+    parser.add_argument("--brute-sizes", nargs="+", type=int, default=[20_000, 100_000, 1_000_000])
     parser.add_argument("--figures", type=int, default=100)
     parser.add_argument("--brute-figures", type=int, default=20)
+    parser.add_argument("--plot", help="write the time-per-figure plot here (SVG)")
     args = parser.parse_args(argv)
     print(f"machine: {platform.machine()}, {platform.processor() or 'cpu'}, numpy {np.__version__}, "
           f"python {platform.python_version()}")
@@ -78,7 +87,6 @@ def main(argv=None):
     t0 = time.perf_counter()
     base = build_library(lib_files, step=2)
     t_bvh = time.perf_counter() - t0
-    frames = sum(len(load_clip(p).frames) for p in lib_files[:3])
     print(f"\nbuild from BVH: {len(base)} postures from {len(lib_files)} files in {t_bvh:.2f} s "
           f"= {len(base) / t_bvh:,.0f} postures/s (every 2nd frame read)")
     clips = [load_clip(p) for p in test_files]
@@ -94,8 +102,9 @@ def main(argv=None):
         t = time.perf_counter() - t0
         print(f"build from posture-positions/1: 100,000 postures in {t:.2f} s = {100_000 / t:,.0f} postures/s")
 
-        print("\n| postures | posture ms/figure | paper ms/figure | tables bytes/posture | load s |")
-        print("|---|---|---|---|---|")
+        print("\n| postures | posture ms/figure | tables | re-ranking | depths, feet | paper ms/figure | "
+              "posture / paper | tables bytes/posture | load s |")
+        print("|---|---|---|---|---|---|---|---|---|")
         rows = []
         for size in args.sizes:
             lib = grow(base, size)
@@ -104,11 +113,21 @@ def main(argv=None):
             t0 = time.perf_counter()
             lib = load_library(path)
             t_load = time.perf_counter() - t0
-            ms_posture, pa_posture = time_per_figure(lib, figs, Options())
-            ms_paper, pa_paper = time_per_figure(lib, figs, Options.paper())
-            print(f"| {size:,} | {ms_posture:.2f} | {ms_paper:.2f} | {lib.codes.nbytes / len(lib):.0f} | "
+            ms_posture, pa_posture, stages = time_per_figure(lib, figs, Options())
+            ms_paper, _, _ = time_per_figure(lib, figs, Options.paper())
+            print(f"| {size:,} | {ms_posture:.2f} | {stages[0]:.2f} | {stages[1]:.2f} | {stages[2]:.2f} | "
+                  f"{ms_paper:.2f} | {ms_posture / ms_paper:.1f} | {lib.codes.nbytes / len(lib):.0f} | "
                   f"{t_load:.2f} |", flush=True)
-            rows.append((size, lib, ms_posture, pa_posture))
+            rows.append((size, lib if size in args.brute_sizes else None, ms_posture, ms_paper))
+        derived = base.fit_basis.nbytes + base.segment_lengths.nbytes
+        print(f"\nbytes per posture: tables {base.codes.nbytes / len(base):.0f}, joints "
+              f"{base.joints.nbytes / len(base):.0f}, derived for the fit {derived / len(base):.0f}")
+        if args.plot:
+            from benchmarks.plot import save_log_log_svg
+            save_log_log_svg(args.plot, {"Posture": [(r[0], r[2]) for r in rows],
+                                         "the paper's method": [(r[0], r[3]) for r in rows]},
+                             "postures in the library", "ms per figure", "Time per figure against library size")
+            print(f"plot: {args.plot}")
 
         print("\nTables against brute force (the 2D fit over every posture), same figures:")
         print("\n| postures | tables ms | brute force ms | time ratio | PA-MPJPE tables | PA-MPJPE brute force |")
@@ -116,8 +135,10 @@ def main(argv=None):
         brute = replace(Options(), rerank=RerankOptions(pool=10 ** 9))
         few = figs[:: max(1, len(figs) // args.brute_figures)][: args.brute_figures]
         for size, lib, _, _ in rows:
-            ms_t, pa_t = time_per_figure(lib, few, Options())
-            ms_b, pa_b = time_per_figure(lib, few, brute)
+            if lib is None:
+                continue
+            ms_t, pa_t, _ = time_per_figure(lib, few, Options())
+            ms_b, pa_b, _ = time_per_figure(lib, few, brute)
             print(f"| {size:,} | {ms_t:.1f} | {ms_b:.1f} | {ms_b / ms_t:.1f} | {pa_t:.1f} | {pa_b:.1f} |", flush=True)
 
 

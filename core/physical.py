@@ -121,7 +121,7 @@ def _map_depths(joints, segments, d2, lengths, s, references, weights, forced, o
     sigma_p = np.hypot(opts.length_noise_px / s, opts.length_noise_rel * lengths)[:, None]
     sigma_r = (opts.reference_spread * lengths)[:, None, None]
     z_ref = (references[:, children, 2] - references[:, parents, 2]).T[:, None, :]     # (R, 1, K)
-    limited = [n != "torso" for n in names]    # the torso and the girdle offsets have no limits
+    limited = [n not in ("torso", "girdle") for n in names]    # the torso and girdle have no limits
 
     def energy(z):                                       # (R, G) depths -> (R, G)
         projected = np.sqrt(np.maximum(lengths[:, None] ** 2 - z * z, 0.0))
@@ -213,50 +213,48 @@ def reconstruct_physical(points: np.ndarray, visible: np.ndarray, lengths: np.nd
             vec[2] = -vec[2]
         return vec
 
-    def girdle():
-        pairs = [(J[a], J[g]) for a, g in GIRDLE_JOINTS]
-        offsets = [pivotal[g] - pivotal[a] for a, g in pairs]
-        seen = [i for i, (_, g) in enumerate(pairs) if opts.girdle == "figure" and visible[g]]
-        if seen and opts.depth == "map":
-            vecs = _map_depths(out, [("torso", *pairs[i]) for i in seen],
-                               np.array([points[pairs[i][1]] - points[pairs[i][0]] for i in seen]),
-                               np.array([np.linalg.norm(offsets[i]) for i in seen]), s, references, weights,
-                               [None] * len(seen), opts)
-            for i, vec in zip(seen, vecs):
-                offsets[i] = vec
-        else:
-            for i in seen:
-                a, g = pairs[i]
-                near, far, _ = _depth_candidates(points[g] - points[a], np.linalg.norm(offsets[i]), s)
-                offsets[i] = near if far is None or np.sign(offsets[i][2]) >= 0 else far
-        for (a, g), offset in zip(pairs, offsets):
-            out[g] = out[a] + offset
+    def paper_depth(j, d2):                              # Eq. (5), then the sign rule
+        name, parent, child = segment(j)
+        near, far, is_flat = _depth_candidates(d2, lengths[j], s)
+        if is_flat:
+            flat.append(name)
+        return _choose(out, name, parent, child, near, far, references, weights, opts.depth_signs.get(name))
 
-    # the torso, then the girdle joints it carries, then the limbs (Sec. 3.2.1's order); the
-    # segments of a stage do not limit one another, so each stage is solved at once
-    for stage in ((0,), (1, 2, 3, 4), (5, 6, 7, 8)):
-        if stage[0] == 1:
-            girdle()
-        seen = []
-        for j in stage:
-            _, parent, child = segment(j)
-            if j == 0 or (visible[parent] and visible[child]):
-                seen.append(j)
-            else:
-                place(j, pivotal_direction(j))
-        d2 = np.array([d_torso if j == 0 else points[segment(j)[2]] - points[segment(j)[1]] for j in seen])
-        forced = [opts.depth_signs.get(SEGMENT_NAMES[j]) for j in seen]
-        if opts.depth == "map":
-            vecs = _map_depths(out, [segment(j) for j in seen], d2, lengths[seen], s, references, weights,
-                               forced, opts) if seen else []
-            flat += [SEGMENT_NAMES[j] for j, vec in zip(seen, vecs) if vec[2] == 0.0]
-            for j, vec in zip(seen, vecs):
-                place(j, vec)
-            continue
-        for j, d, f in zip(seen, d2, forced):           # the paper: Eq. (5), then a sign rule per segment
-            name, parent, child = segment(j)
-            near, far, is_flat = _depth_candidates(d, lengths[j], s)
-            if is_flat:
-                flat.append(name)
-            place(j, _choose(out, name, parent, child, near, far, references, weights, f))
+    def map_depths(rows, d2, length, forced):
+        vecs = _map_depths(out, rows, np.array(d2), np.array(length), s, references, weights, forced, opts)
+        flat.extend(name for (name, _, _), vec in zip(rows, vecs) if name != "girdle" and vec[2] == 0.0)
+        return vecs
+
+    # the torso, then the girdle joints it carries, then the limbs (Sec. 3.2.1's order)
+    girdle = [(J[a], J[g]) for a, g in GIRDLE_JOINTS]
+    offsets = [pivotal[g] - pivotal[a] for a, g in girdle]
+    seen = [i for i, (_, g) in enumerate(girdle) if opts.girdle == "figure" and visible[g]]
+    d_girdle = [points[girdle[i][1]] - points[girdle[i][0]] for i in seen]
+    if opts.depth == "map":          # the torso and the girdle offsets have no limits: one stage
+        vecs = map_depths([segment(0)] + [("girdle", *girdle[i]) for i in seen], [d_torso] + d_girdle,
+                          [lengths[0]] + [np.linalg.norm(offsets[i]) for i in seen],
+                          [opts.depth_signs.get("torso")] + [None] * len(seen))
+        place(0, vecs[0])
+        for i, vec in zip(seen, vecs[1:]):
+            offsets[i] = vec
+    else:
+        place(0, paper_depth(0, d_torso))
+        for i, d2 in zip(seen, d_girdle):    # the nearer of Eq. (5)'s two unless the pivotal's is behind
+            near, far, _ = _depth_candidates(d2, np.linalg.norm(offsets[i]), s)
+            offsets[i] = near if far is None or np.sign(offsets[i][2]) >= 0 else far
+    for (a, g), offset in zip(girdle, offsets):
+        out[g] = out[a] + offset
+    # the limbs: the segments of a stage do not limit one another, so each stage is solved at once
+    for stage in ((1, 2, 3, 4), (5, 6, 7, 8)):
+        shown = [j for j in stage if visible[segment(j)[1]] and visible[segment(j)[2]]]
+        for j in (j for j in stage if j not in shown):
+            place(j, pivotal_direction(j))
+        d2 = [points[segment(j)[2]] - points[segment(j)[1]] for j in shown]
+        if opts.depth == "map" and shown:
+            vecs = map_depths([segment(j) for j in shown], d2, lengths[shown],
+                              [opts.depth_signs.get(SEGMENT_NAMES[j]) for j in shown])
+        else:
+            vecs = [paper_depth(j, d) for j, d in zip(shown, d2)]
+        for j, vec in zip(shown, vecs):
+            place(j, vec)
     return PhysicalResult(out, s, {n: signs[n] for n in SEGMENT_NAMES}, flat)

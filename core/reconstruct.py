@@ -118,6 +118,7 @@ def reconstruct(fig: Figure, library, *, top_k: int = 10, feet_on_floor: bool | 
         k = fig.root_direction if fig.root_direction != "auto" else \
             retrieve(library, alpha, voting, "auto", 1, options.retrieval).root_direction
         pool = shortlist(library, alpha, voting, k, rr.pool, options.retrieval)
+    t_tables = time.perf_counter()
     lengths, girdle_scale = segment_lengths_for(fig, library.segment_lengths[pool[0]])
 
     scale = references = weights = None
@@ -176,7 +177,7 @@ def reconstruct(fig: Figure, library, *, top_k: int = 10, feet_on_floor: bool | 
         pivotal_source=library.source(pivotal), pivotal_frame=int(library.frame[pivotal]),
         pivotal_joints3d=piv, candidates=[(i, table_score[i]) for i in ranked],
         depth_signs=phys.depth_signs, scale=phys.scale, pelvis_px=fig.points[J["pelvis"]].copy(),
-        timings_ms={"retrieve": (t1 - t0) * 1e3, "reconstruct": (t2 - t1) * 1e3},
+        timings_ms={"retrieve": (t1 - t0) * 1e3, "reconstruct": (t2 - t1) * 1e3, "tables": (t_tables - t0) * 1e3},
         floor=floor, flat=phys.flat)
 
 

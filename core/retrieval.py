@@ -120,22 +120,25 @@ def _integer_scores(codes, bins, a_f, voting, k, opts):
     runs = [slice(i, j) for i, j in _runs(weights)]            # segments of equal weight
     targets = [np.where(voting, (a_f - 1 + dx) % bins + 1, 0).astype(np.uint8)[:, None]
                for _, cells in levels for dx, _ in cells]
+    values = [[int(round(quantum * step * weights[run.start])) for run in runs] for step, _ in levels]
     n = codes.shape[2]
     total = np.zeros(n, dtype=np.uint16)
     for start in range(0, n, _CHUNK):
         stop = min(start + _CHUNK, n)
         hit = np.zeros((codes.shape[0], stop - start), dtype=bool)
-        eq = np.empty_like(hit)
-        term = np.empty(stop - start, dtype=np.uint16)
+        eq, hits = np.empty_like(hit), hit.view(np.uint8)
+        count, term = np.empty(stop - start, dtype=np.uint8), np.empty(stop - start, dtype=np.uint16)
         cell = 0
-        for step, cells in levels:
+        for (_, cells), level_values in zip(levels, values):
             for _, dy in cells:
                 np.equal(codes[:, (k - 1 + dy) % N_VIEWS, start:stop], targets[cell], out=eq)
                 np.logical_or(hit, eq, out=hit)
                 cell += 1
-            for run in runs:
-                value = int(round(quantum * step * weights[run.start]))
-                np.multiply(hit[run].sum(0, dtype=np.uint8), value, out=term, dtype=np.uint16)
+            for run, value in zip(runs, level_values):
+                np.copyto(count, hits[run.start])
+                for row in range(run.start + 1, run.stop):       # row by row: faster than .sum(0)
+                    np.add(count, hits[row], out=count)
+                np.multiply(count, value, out=term, dtype=np.uint16)   # not in uint8: it would wrap
                 total[start:stop] += term
     return total, 0.5 * len(levels) * len(weights) + 1, quantum
 

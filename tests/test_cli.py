@@ -68,7 +68,7 @@ def test_reconstruct_batch_goes_on_after_a_bad_figure(tmp_path, library_file):
     assert first["format"] == "posture-result/1" and first["root_direction"] == 2
     assert set(first["joints3d"]) == set(JOINTS) and first["joints3d"]["pelvis"] == [0, 0, 0]
     assert first["pivotal"]["posture"] == 3 and len(first["candidates"]) == 3
-    assert set(first["depth_signs"]) and set(first["timings_ms"]) == {"retrieve", "reconstruct"}
+    assert set(first["depth_signs"]) and {"retrieve", "reconstruct"} <= set(first["timings_ms"])   # + optional "tables"
 
 
 def test_reconstruct_to_stdout_and_feet_on_floor(tmp_path, library_file):

@@ -137,16 +137,19 @@ def rerank(library, candidates: np.ndarray, points: np.ndarray, visible: np.ndar
     half = np.radians(opts.turn_deg)
     thetas = view_angle(k) + np.linspace(-half, half, opts.turn_steps)
     residual, _ = _fit(moments, thetas[:, None])                 # (T, n)
-    # refine each candidate's turn by a parabola through its best grid point and their neighbours
-    step = thetas[1] - thetas[0]
-    i = np.clip(residual.argmin(0), 1, opts.turn_steps - 2)
-    rows = np.arange(len(cand))
-    theta = thetas[i] + _parabola(*(residual[i + d, rows] for d in (-1, 0, 1))) * step
-    res = _fit(moments, theta[None])[0][0]
-    order = _best(res, cand, opts.keep)
+    # the best on the grid (a margin of 8 x keep), their turns refined by a parabola through the
+    # best grid point and its neighbours, then the best `keep` of those
+    near = _best(residual.min(0), cand, 8 * opts.keep)
+    step, grid = thetas[1] - thetas[0], residual[:, near]
+    i = np.clip(grid.argmin(0), 1, opts.turn_steps - 2)
+    columns = np.arange(len(near))
+    theta = thetas[i] + _parabola(*(grid[i + d, columns] for d in (-1, 0, 1))) * step
+    near_moments = tuple(m[near] if isinstance(m, np.ndarray) else m for m in moments)
+    best = _best(_fit(near_moments, theta[None])[0][0], cand[near], opts.keep)
+    order, theta = near[best], theta[best]
     # the kept ones: a few more parabola steps on shrinking brackets make the turn exact
     kept = tuple(m[order].astype(np.float64) if isinstance(m, np.ndarray) else m for m in moments)
-    t, h = theta[order], step / 2
+    t, h = theta, step / 2
     for _ in range(opts.turn_polish):
         r = _fit(kept, t + np.array([-h, 0.0, h])[:, None])[0]
         t = t + _parabola(r[0], r[1], r[2]) * h

@@ -67,7 +67,7 @@ def body_frame(joints: np.ndarray, girdle: str):
     return up, lateral, _cross(lateral, up)
 
 
-def knee_flexion(joints: np.ndarray, side: str) -> np.ndarray:
+def knee_flexion(joints: np.ndarray, side: str, ankle: np.ndarray | None = None) -> np.ndarray:
     """Signed knee flexion in degrees: positive when the shank bends toward the back of the thigh.
 
     The back of the thigh is the pelvis's backward direction carried along by
@@ -75,11 +75,13 @@ def knee_flexion(joints: np.ndarray, side: str) -> np.ndarray:
     thigh's direction), so a raised or spread thigh keeps its own back. The hip
     also turns the thigh about its own axis, by up to HIP_ROTATION_MAX either
     way, and a bend within that of the back counts as flexion; any other bend
-    is hyperextension (negative).
+    is hyperextension (negative). ankle: positions (..., 3) to test in place of the
+    posture's own (the rest of the posture is then shared by all of them).
     """
     up, _, forward = body_frame(joints, "hip")
     thigh = _unit(joints[..., J[f"{side}_knee"], :] - joints[..., J[f"{side}_hip"], :])
-    shank = _unit(joints[..., J[f"{side}_ankle"], :] - joints[..., J[f"{side}_knee"], :])
+    ankle = joints[..., J[f"{side}_ankle"], :] if ankle is None else ankle
+    shank = _unit(ankle - joints[..., J[f"{side}_knee"], :])
     # swing -up onto the thigh (Rodrigues), and carry -forward with it
     down = -up
     axis = _cross(down, thigh)
@@ -95,45 +97,49 @@ def knee_flexion(joints: np.ndarray, side: str) -> np.ndarray:
     return np.where(toward_back, angle, -angle)
 
 
-def elbow_flexion(joints: np.ndarray, side: str) -> np.ndarray:
-    """Unsigned elbow flexion in degrees (0 = straight arm)."""
+def elbow_flexion(joints: np.ndarray, side: str, wrist: np.ndarray | None = None) -> np.ndarray:
+    """Unsigned elbow flexion in degrees (0 = straight arm); wrist as knee_flexion's ankle."""
     upper = _unit(joints[..., J[f"{side}_elbow"], :] - joints[..., J[f"{side}_shoulder"], :])
-    lower = _unit(joints[..., J[f"{side}_wrist"], :] - joints[..., J[f"{side}_elbow"], :])
+    wrist = joints[..., J[f"{side}_wrist"], :] if wrist is None else wrist
+    lower = _unit(wrist - joints[..., J[f"{side}_elbow"], :])
     return np.degrees(np.arccos(np.clip(np.sum(upper * lower, -1), -1.0, 1.0)))
 
 
-def _hip_ok(joints, side):
+def _hip_ok(joints, side, knee=None):
     up, lateral, forward = body_frame(joints, "hip")
-    thigh = _unit(joints[..., J[f"{side}_knee"], :] - joints[..., J[f"{side}_hip"], :])
+    knee = joints[..., J[f"{side}_knee"], :] if knee is None else knee
+    thigh = _unit(knee - joints[..., J[f"{side}_hip"], :])
     extension_ok = -np.sum(thigh * forward, -1) <= np.sin(np.radians(HIP_EXTENSION_MAX))
     outward = lateral if side == "left" else -lateral
     adduction_ok = -np.sum(thigh * outward, -1) <= np.sin(np.radians(HIP_ADDUCTION_MAX))
     return extension_ok & adduction_ok
 
 
-def _shoulder_ok(joints, side):
+def _shoulder_ok(joints, side, elbow=None):
     _, _, forward = body_frame(joints, "shoulder")
-    arm = _unit(joints[..., J[f"{side}_elbow"], :] - joints[..., J[f"{side}_shoulder"], :])
+    elbow = joints[..., J[f"{side}_elbow"], :] if elbow is None else elbow
+    arm = _unit(elbow - joints[..., J[f"{side}_shoulder"], :])
     return -np.sum(arm * forward, -1) <= np.cos(np.radians(SHOULDER_EXTENSION_CONE))
 
 
-def segment_within_limits(joints: np.ndarray, segment: str) -> np.ndarray:
+def segment_within_limits(joints: np.ndarray, segment: str, child: np.ndarray | None = None) -> np.ndarray:
     """Whether the joint that `segment` turns about (its parent joint) is within limits.
 
-    Used by the physical constraint to cull one of a segment's two depth
-    candidates; the torso has no limit of its own.
+    Used by the physical constraint to cull depth candidates; the torso has no
+    limit of its own. child: positions (..., 3) of the segment's child joint to
+    test in place of the posture's own (where may this segment point?).
     """
     if segment == "torso":
-        return np.ones(joints.shape[:-2], dtype=bool)
+        return np.ones((joints if child is None else child[..., None, :]).shape[:-2], dtype=bool)
     side, part = segment.split("_", 1)
     if part == "upper_arm":
-        return _shoulder_ok(joints, side)
+        return _shoulder_ok(joints, side, child)
     if part == "upper_leg":
-        return _hip_ok(joints, side)
+        return _hip_ok(joints, side, child)
     if part == "lower_arm":
-        return elbow_flexion(joints, side) <= ELBOW_FLEXION_MAX
+        return elbow_flexion(joints, side, child) <= ELBOW_FLEXION_MAX
     lo, hi = KNEE_FLEXION
-    flexion = knee_flexion(joints, side)
+    flexion = knee_flexion(joints, side, child)
     return (flexion >= lo) & (flexion <= hi)
 
 

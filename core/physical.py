@@ -132,11 +132,10 @@ def _map_depths(joints, segments, d2, lengths, s, references, weights, forced, o
         if not any(limited):
             return np.ones(z.shape, dtype=bool)
         projected = np.sqrt(np.maximum(lengths[:, None] ** 2 - z * z, 0.0))
-        trial = np.repeat(joints[None], z.shape[1], axis=0)
-        trial[:, children, :2] = joints[parents, :2] + direction * projected.T[:, :, None]
-        trial[:, children, 2] = joints[parents, 2] + z.T
-        return np.stack([segment_within_limits(trial, n) if lim else np.ones(z.shape[1], dtype=bool)
-                         for n, lim in zip(names, limited)])
+        child = np.concatenate([joints[parents, None, :2] + direction[:, None] * projected[..., None],
+                                (joints[parents, 2][:, None] + z)[..., None]], axis=-1)     # (R, G, 3)
+        return np.stack([segment_within_limits(joints, n, c) if lim else np.ones(z.shape[1], dtype=bool)
+                         for n, c, lim in zip(names, child, limited)])
 
     z = lengths[:, None] * _grid(opts.grid)
     e = energy(z)

@@ -204,3 +204,17 @@ def test_a_known_camera_undoes_the_perspective():
     with_camera = reconstruct(fig, LIBRARY, candidate=9).joints3d
     err = lambda est: np.abs(est - truth).max()
     assert err(with_camera) < 0.15 * err(without) and err(with_camera) < 0.02
+
+
+@pytest.mark.parametrize("segment", SEGMENT_NAMES)
+def test_limits_at_other_child_positions_are_those_of_the_moved_posture(segment):
+    """segment_within_limits(joints, s, child) tests each child position as if the posture had it."""
+    from core.limits import segment_within_limits
+    joints = random_postures(1, seed=5)[0]
+    child = SEGMENT_CHILD[SEGMENT_NAMES.index(segment)]
+    positions = joints[child] + np.random.default_rng(1).normal(0, 0.3, (200, 3))
+    moved = np.repeat(joints[None], len(positions), axis=0)
+    moved[:, child] = positions
+    got = segment_within_limits(joints, segment, positions)
+    assert got.shape == (200,) and np.array_equal(got, segment_within_limits(moved, segment))
+    assert 0 < got.sum() < 200 or segment == "torso"

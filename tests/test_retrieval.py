@@ -11,7 +11,7 @@ from core.body import N_VIEWS, segment_vectors, view_angle, view_rotation, plane
 from core.figure import Figure
 from core.library import PostureLibrary
 from core.reconstruct import figure_angles, reconstruct
-from core.retrieval import RetrievalOptions, mask_lookup, retrieve, scores
+from core.retrieval import RetrievalOptions, mask_lookup, retrieve, scores, shortlist
 from core.tables import bin_codes, cell, quantise, view_projections
 from tests.postures import random_postures
 
@@ -168,3 +168,33 @@ def test_fast_threshold_on_a_large_library_keeps_the_top():
         t = _threshold(values, top_k)
         assert np.count_nonzero(values >= t) >= top_k
         assert t >= np.sort(values)[::-1][min(len(values) - 1, 4 * top_k)]   # and not far below the K-th
+
+
+class _Codes:
+    """Just the posture tables of a library: random codes, correlated across views and segments."""
+
+    def __init__(self, n, seed):
+        rng = np.random.default_rng(seed)
+        base = rng.integers(0, M, (1, 1, n)) + rng.integers(0, 3, (9, 8, 1))
+        self.codes = ((base + rng.integers(-1, 2, (9, 8, n))) % M + 1).astype(np.uint8)
+        self.bins = M
+
+    def __len__(self):
+        return self.codes.shape[2]
+
+
+def test_shortlist_of_a_large_library_is_the_top_of_the_full_fast_pass():
+    from core.retrieval import _integer_scores
+    lib = _Codes(1 << 18, 2)
+    rng = np.random.default_rng(4)
+    for size in (1, 500, 4096):
+        alpha = rng.uniform(0, 2 * math.pi, 9)
+        voting = np.ones(9, dtype=bool)
+        full = _integer_scores(lib.codes, M, quantise(alpha, M), voting, 5, RetrievalOptions())[0]
+        expected = np.lexsort((np.arange(len(full)), -full.astype(np.int64)))[:size]
+        assert shortlist(lib, alpha, voting, 5, size).tolist() == expected.tolist()
+        if size == 500:        # and the exact ranking over the same shortlisting
+            opts = RetrievalOptions(tie_break="index")
+            exact = scores(lib.codes, M, alpha, voting, 5, opts)
+            found = retrieve(lib, alpha, voting, 5, 50, opts)
+            assert found.postures.tolist() == np.lexsort((np.arange(len(exact)), -exact))[:50].tolist()

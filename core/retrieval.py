@@ -125,20 +125,23 @@ def _integer_scores(codes, bins, a_f, voting, k, opts):
     total = np.zeros(n, dtype=np.uint16)
     for start in range(0, n, _CHUNK):
         stop = min(start + _CHUNK, n)
-        hit = np.zeros((codes.shape[0], stop - start), dtype=bool)
+        hit = np.empty((codes.shape[0], stop - start), dtype=bool)
         eq, hits = np.empty_like(hit), hit.view(np.uint8)
         count, term = np.empty(stop - start, dtype=np.uint8), np.empty(stop - start, dtype=np.uint16)
         cell = 0
         for (_, cells), level_values in zip(levels, values):
             for _, dy in cells:
-                np.equal(codes[:, (k - 1 + dy) % N_VIEWS, start:stop], targets[cell], out=eq)
-                np.logical_or(hit, eq, out=hit)
+                np.equal(codes[:, (k - 1 + dy) % N_VIEWS, start:stop], targets[cell], out=eq if cell else hit)
+                if cell:
+                    np.logical_or(hit, eq, out=hit)
                 cell += 1
             for run, value in zip(runs, level_values):
-                np.copyto(count, hits[run.start])
-                for row in range(run.start + 1, run.stop):       # row by row: faster than .sum(0)
-                    np.add(count, hits[row], out=count)
-                np.multiply(count, value, out=term, dtype=np.uint16)   # not in uint8: it would wrap
+                if run.stop - run.start > 1:
+                    np.add(hits[run.start], hits[run.start + 1], out=count)
+                    for row in range(run.start + 2, run.stop):   # row by row: faster than .sum(0)
+                        np.add(count, hits[row], out=count)
+                np.multiply(count if run.stop - run.start > 1 else hits[run.start], value, out=term,
+                            dtype=np.uint16)                      # not in uint8: it would wrap
                 total[start:stop] += term
     return total, 0.5 * len(levels) * len(weights) + 1, quantum
 

@@ -11,6 +11,7 @@ import argparse
 import json
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -84,17 +85,28 @@ def cmd_build_library(args):
     return 0
 
 
+def _options(args):
+    from .reconstruct import Options
+    options = Options.named(args.method)
+    if args.assumed_focal is not None:
+        if args.assumed_focal < 0:
+            raise BadInput("--assumed-focal", "must be 0 (none) or a focal length > 0 in image sizes")
+        options = replace(options, assumed_focal=args.assumed_focal or None)
+    return options
+
+
 def cmd_reconstruct(args):
     from .figure import load_figure
-    from .reconstruct import Options, error_dict, reconstruct, result_to_dict
+    from .reconstruct import error_dict, reconstruct, result_to_dict
 
+    options = _options(args)
     library = open_library([args.library], allow_build=False)
     lines, status = [], 0
     for path in args.figures:
         try:
             fig = load_figure(path)
             result = reconstruct(fig, library, top_k=args.top_k, feet_on_floor=True if args.feet_on_floor else None,
-                                 options=Options.named(args.method))
+                                 options=options)
             lines.append(result_to_dict(result, str(path)))
         except BadInput as exc:
             print(f"error: {exc}", file=sys.stderr)
@@ -111,8 +123,8 @@ def cmd_reconstruct(args):
 def cmd_evaluate(args):
     from .bvh import iter_bvh_files, load_clip
     from .evaluate import evaluate, format_table, summarise, write_report
-    from .reconstruct import Options
 
+    options = _options(args)
     library = open_library(args.library, step=args.step)
     test_files = iter_bvh_files(args.test)
     shared = {p.name for p in test_files} & set(library.source_names)
@@ -121,7 +133,7 @@ def cmd_evaluate(args):
     clips = [load_clip(p) for p in test_files]
     t0 = time.perf_counter()
     records = evaluate(library, clips, seed=args.seed, every=args.every, feet_on_floor=args.feet_on_floor,
-                       options=Options.named(args.method), with_camera=args.with_camera)
+                       options=options, with_camera=args.with_camera)
     summary = summarise(records)
     print(f"library: {len(library)} postures; test: {len(records)} figures from {len(clips)} clips; "
           f"seed {args.seed}; method {args.method}; {time.perf_counter() - t0:.1f} s")
@@ -179,6 +191,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--feet-on-floor", action="store_true", help="apply the feet-floor constraint to every figure")
     p.add_argument("--method", choices=METHODS, default="posture",
                    help="posture (default: re-ranked retrieval, probabilistic depths) or paper (as printed)")
+    p.add_argument("--assumed-focal", type=float, metavar="F",
+                   help="a figure without a camera: assume a focal length of F image sizes (posture: 3; 0: none)")
     p.set_defaults(run=cmd_reconstruct)
 
     p = sub.add_parser("evaluate", help="the evaluation protocol of CONTRACT §7 on motion capture")
@@ -193,6 +207,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--method", choices=METHODS, default="posture", help="posture (default) or paper")
     p.add_argument("--with-camera", action="store_true",
                    help="beyond the protocol: give each figure its true focal length and principal point")
+    p.add_argument("--assumed-focal", type=float, metavar="F",
+                   help="a figure without a camera: assume a focal length of F image sizes (posture: 3; 0: none)")
     p.set_defaults(run=cmd_evaluate)
 
     p = sub.add_parser("demo", help="reconstruct a sample figure against the built-in library")

@@ -34,6 +34,8 @@ class Options:
     feet_perspective: bool = True   # feet on the floor: first undo the perspective they reveal
     floor: str = "mean"             # the floor through the "fulcrum" ankle (paper) or the "mean" of both
     use_camera: bool = True         # a figure's camera (focal length): undo its perspective
+    assumed_focal: float | None = 3.0  # no camera given: a typical photo's focal length, in image sizes
+                                       # (of the larger side), centred; None: no perspective assumed
 
     @classmethod
     def paper(cls) -> "Options":
@@ -42,7 +44,7 @@ class Options:
         shoulders and hips at the pivotal posture's offsets."""
         return cls(RetrievalOptions(tie_break="index"), None,
                    PhysicalOptions(girdle="pivotal", depth="paper", beta1="pivotal"),
-                   feet_perspective=False, floor="fulcrum", use_camera=False)
+                   feet_perspective=False, floor="fulcrum", use_camera=False, assumed_focal=None)
 
     @classmethod
     def named(cls, method: str) -> "Options":
@@ -90,6 +92,19 @@ def segment_lengths_for(fig: Figure, library_lengths: np.ndarray):
     ref = library_lengths.astype(np.float64)
     c = float(np.dot(ref[given], g[given]) / np.dot(ref[given], ref[given]))
     return np.where(given, g, c * ref), c
+
+
+def _camera(fig: Figure, options: Options, feet: bool):
+    """The camera whose perspective is undone, and in how many passes: the figure's own; else, unless
+    level feet will reveal the perspective, a typical photo's (beyond the paper: a photo is a
+    perspective image, and a moderate perspective assumed and undone beats none). A second pass
+    of the assumed camera gains nothing measurable."""
+    if fig.camera and options.use_camera:
+        return fig.camera, 3
+    if options.assumed_focal and fig.width and fig.height and not (feet and options.feet_perspective):
+        return {"focal_px": options.assumed_focal * max(fig.width, fig.height),
+                "principal_point": [fig.width / 2, fig.height / 2]}, 1
+    return None, 0
 
 
 def reconstruct(fig: Figure, library, *, top_k: int = 10, feet_on_floor: bool | None = None,
@@ -149,12 +164,13 @@ def reconstruct(fig: Figure, library, *, top_k: int = 10, feet_on_floor: bool | 
 
     phys = rebuild_from(plane)
     feet = fig.feet_on_floor if feet_on_floor is None else feet_on_floor
-    if fig.camera and options.use_camera:
-        # a known focal length: the pelvis is f / s away; undo the perspective about the principal point
-        centre = None if fig.camera.get("principal_point") is None else \
-            pixels_to_plane(np.array(fig.camera["principal_point"]))
-        for _ in range(3):
-            distance = fig.camera["focal_px"] / phys.scale
+    camera, passes = _camera(fig, options, feet)
+    if camera:
+        # the pelvis is f / s away: undo the perspective about the principal point
+        centre = None if camera.get("principal_point") is None else \
+            pixels_to_plane(np.array(camera["principal_point"]))
+        for _ in range(passes):
+            distance = camera["focal_px"] / phys.scale
             points = orthographic_points(plane, phys.joints, distance, centre)
             phys = rebuild_from(points, refit_scale(fit, points, fig.visible, rr.fit_on) if rr else None)
     elif feet and options.feet_perspective:

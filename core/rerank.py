@@ -27,8 +27,8 @@ class RerankOptions:
     turn_deg: float = 30.0        # +- range of the continuous turn around the root direction
     turn_steps: int = 7           # grid over that range (then refined by a parabola)
     turn_polish: int = 6          # further parabola steps for the kept fits
-    keep: int = 16                # best fits kept as references
-    temperature: float = 1.0      # weight = exp(-(r - r_best) / (temperature * r_best))
+    keep: int = 32                # best fits kept as references
+    temperature: float = 0.5      # weight = exp(-(r - r_best) / (temperature * r_best))
     fit_on: str = "segments"      # compare "segments" (each counts once) or "joints" (shift free)
     scale: str = "fit"            # s from the fits' scales ("fit") or from the torso's beta_1 ("torso")
 

@@ -6,13 +6,13 @@ that fails leaves the scene as it was; write() cannot fail on gathered input.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..core.body import SEGMENT_NAMES
 from ..core.errors import BadInput
-from ..core.reconstruct import reconstruct
+from ..core.reconstruct import Options, reconstruct
 from . import library as library_mod
 from .pose import apply_pose, camera_to_armature, place_armature
 from .rigs import Mapping, resolve_mapping, rest_joints, rest_segment_lengths
@@ -20,6 +20,10 @@ from .scene import ImagePlane, figure_from_scene, image_plane
 
 # per scene: the last reconstruction, for alternatives and depth flips
 _LAST: dict = {}
+
+# The reference camera is orthographic and the rig must land on the markers it shows, so no
+# photo perspective is assumed here (core's default for figure files assumes a moderate one).
+OPTIONS = replace(Options(), assumed_focal=None)
 
 
 @dataclass
@@ -92,7 +96,7 @@ def remember(context, plan: Plan, result, forced_signs):
     wm.result_armature = plan.armature.name
     wm.library_count = len(plan.library)
     wm.library_label = plan.label
-    t = sum(result.timings_ms.values())
+    t = result.timings_ms["retrieve"] + result.timings_ms["reconstruct"]
     wm.result_info = (f"posture {result.pivotal} ({result.pivotal_source} #{result.pivotal_frame}), "
                       f"root direction {result.root_direction}, {t:.1f} ms")
 
@@ -106,7 +110,7 @@ def run(context, armature=None, candidate=None, depth_signs=None):
     plan = gather(context, armature)
     s = context.scene.posture
     result = reconstruct(plan.figure, plan.library, top_k=s.top_k, candidate=candidate,
-                         depth_signs=depth_signs or None)
+                         depth_signs=depth_signs or None, options=OPTIONS)
     write(context, plan, result)
     remember(context, plan, result, depth_signs)
     return result

@@ -150,3 +150,16 @@ def test_help_on_every_command():
     for command in ("build-library", "reconstruct", "evaluate"):
         code, out, _ = run(command, "--help")
         assert code == 0 and "usage" in out
+
+
+def test_assumed_focal_is_an_option_and_a_bad_one_is_refused(tmp_path, library_file):
+    fig = figure_file(tmp_path / "fig.json", library_file, image={"width": 1000, "height": 1000})
+    outs = []
+    for focal in ("0", "3", "1.5"):
+        out = tmp_path / f"out{focal}.jsonl"
+        assert run("reconstruct", fig, "--library", library_file, "--assumed-focal", focal, "-o", out)[0] == 0
+        outs.append(json.loads(out.read_text())["joints3d"])
+    assert outs[0] != outs[1] and outs[1] != outs[2]      # a perspective assumed, or none
+    bad = tmp_path / "bad.jsonl"
+    code, _, err = run("reconstruct", fig, "--library", library_file, "--assumed-focal", "-2", "-o", bad)
+    assert code == 2 and not bad.exists() and err.count("\n") == 1 and "--assumed-focal" in err

@@ -30,7 +30,8 @@ def expected_result(ctx, ob, library):
     mapping = pa.rigs.resolve_mapping(ob)
     lengths = pa.rigs.rest_segment_lengths(ob, mapping)
     fig = pa.scene.figure_from_scene(ctx.scene, lengths)
-    return pkg.core.reconstruct.reconstruct(fig, library, top_k=ctx.scene.posture.top_k), mapping
+    return pkg.core.reconstruct.reconstruct(fig, library, top_k=ctx.scene.posture.top_k,
+                                            options=pkg.posture_addon.reconstruction.OPTIONS), mapping
 
 
 def bone_world_dir(ob, bone):

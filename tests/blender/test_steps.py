@@ -41,7 +41,7 @@ def test_choose_candidate(clean, tmp_path, library):
     pa = pkg.posture_addon
     mapping = pa.rigs.resolve_mapping(ob)
     fig = pa.scene.figure_from_scene(ctx.scene, pa.rigs.rest_segment_lengths(ob, mapping))
-    want = pkg.core.reconstruct.reconstruct(fig, library, candidate=rows[3][0])
+    want = pkg.core.reconstruct.reconstruct(fig, library, candidate=rows[3][0], options=pa.reconstruction.OPTIONS)
     assert pa.reconstruction.last(ctx)["result"].pivotal == rows[3][0]
     R = pa.scene.image_plane(ctx.scene).rotation()
     J = pkg.core.body.JOINT_INDEX

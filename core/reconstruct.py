@@ -97,10 +97,10 @@ def segment_lengths_for(fig: Figure, library_lengths: np.ndarray):
 def _camera(fig: Figure, options: Options, feet: bool):
     """The camera whose perspective is undone, and in how many passes: the figure's own; else, unless
     level feet will reveal the perspective, a typical photo's (beyond the paper: a photo is a
-    perspective image, and a moderate perspective assumed and undone beats none). A second pass
-    of the assumed camera gains nothing measurable."""
+    perspective image, and a moderate perspective assumed and undone beats none). Starting from
+    the references' depths, further passes gain nothing measurable."""
     if fig.camera and options.use_camera:
-        return fig.camera, 3
+        return fig.camera, 2
     if options.assumed_focal and fig.width and fig.height and not (feet and options.feet_perspective):
         return {"focal_px": options.assumed_focal * max(fig.width, fig.height),
                 "principal_point": [fig.width / 2, fig.height / 2]}, 1
@@ -162,17 +162,22 @@ def reconstruct(fig: Figure, library, *, top_k: int = 10, feet_on_floor: bool | 
         return reconstruct_physical(points, fig.visible, lengths, piv, physical, scale=scale,
                                     references=references, weights=weights)
 
-    phys = rebuild_from(plane)
     feet = fig.feet_on_floor if feet_on_floor is None else feet_on_floor
     camera, passes = _camera(fig, options, feet)
+    if camera and rr is not None:
+        # the depths and scale to undo the perspective by, first: the references' (weighted means)
+        depths, s = np.tensordot(fit.weights, fit.joints, 1), float(np.dot(fit.weights, fit.scale))
+    else:
+        phys = rebuild_from(plane)
+        depths, s = phys.joints, phys.scale
     if camera:
         # the pelvis is f / s away: undo the perspective about the principal point
         centre = None if camera.get("principal_point") is None else \
             pixels_to_plane(np.array(camera["principal_point"]))
         for _ in range(passes):
-            distance = camera["focal_px"] / phys.scale
-            points = orthographic_points(plane, phys.joints, distance, centre)
+            points = orthographic_points(plane, depths, camera["focal_px"] / s, centre)
             phys = rebuild_from(points, refit_scale(fit, points, fig.visible, rr.fit_on) if rr else None)
+            depths, s = phys.joints, phys.scale
     elif feet and options.feet_perspective:
         # both feet on one floor calibrate the perspective: undo it and reconstruct again
         for _ in range(2):

@@ -8,26 +8,34 @@ The large libraries are grown from the VARIED split's library (real clips,
 every 2nd frame) by resampling its postures with 1 cm of Gaussian noise per
 joint coordinate, so that no two postures are equal; every posture stays
 searchable. Figures: the VARIED test figures of the contract's protocol,
-seed 0. All times in one run, so ratios compare like with like.
+seed 0, with their image size (so a photo's perspective is assumed, as for
+the evaluation's figures). All times in one run, so ratios compare like with like; BLAS runs
+on one thread, as the command line sets it.
 """
 
 from __future__ import annotations
 
-import argparse
-import platform
-import sys
-import tempfile
-import time
-from dataclasses import replace
-from pathlib import Path
+import os
 
-import numpy as np
+# as `python -m core` runs (core/__main__.py): BLAS threads only slow the small products down
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse  # noqa: E402
+import platform  # noqa: E402
+import sys  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+from dataclasses import replace  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.splits import split  # noqa: E402
 from core.bvh import load_clip  # noqa: E402
-from core.evaluate import camera_frame_truth, draw_view, median_segment_lengths, project  # noqa: E402
+from core.evaluate import IMAGE_SIZE, camera_frame_truth, draw_view, median_segment_lengths, project  # noqa: E402
 from core.figure import Figure  # noqa: E402
 from core.library import PostureLibrary, build_library, load_library  # noqa: E402
 from core.metrics import pa_mpjpe_mm  # noqa: E402
@@ -43,8 +51,8 @@ def figures(clips, count, seed=0):
         for i in range(0, len(clip.joints), 10):
             view = draw_view(rng, clip.height)
             truth = camera_frame_truth(clip.joints[i], view.theta)
-            out.append((Figure("f", project(truth, view, clip.height), root_direction=view.k,
-                               segment_lengths=lengths), truth, clip.height))
+            out.append((Figure("f", project(truth, view, clip.height), root_direction=view.k, width=IMAGE_SIZE,
+                               height=IMAGE_SIZE, segment_lengths=lengths), truth, clip.height))
     step = max(1, len(out) // count)
     return out[::step][:count]
 

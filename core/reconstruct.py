@@ -94,14 +94,14 @@ def segment_lengths_for(fig: Figure, library_lengths: np.ndarray):
     return np.where(given, g, c * ref), c
 
 
-def _camera(fig: Figure, options: Options, feet: bool):
-    """The camera whose perspective is undone, and in how many passes: the figure's own; else, unless
-    level feet will reveal the perspective, a typical photo's (beyond the paper: a photo is a
-    perspective image, and a moderate perspective assumed and undone beats none). Starting from
-    the references' depths, further passes gain nothing measurable."""
+def _camera(fig: Figure, options: Options):
+    """The camera whose perspective is undone, and in how many passes: the figure's own, else a
+    typical photo's (beyond the paper: a photo is a perspective image, and a moderate
+    perspective assumed and undone beats none). Starting from the references' depths, further
+    passes gain nothing measurable."""
     if fig.camera and options.use_camera:
         return fig.camera, 2
-    if options.assumed_focal and fig.width and fig.height and not (feet and options.feet_perspective):
+    if options.assumed_focal and fig.width and fig.height:
         return {"focal_px": options.assumed_focal * max(fig.width, fig.height),
                 "principal_point": [fig.width / 2, fig.height / 2]}, 1
     return None, 0
@@ -163,7 +163,7 @@ def reconstruct(fig: Figure, library, *, top_k: int = 10, feet_on_floor: bool | 
                                     references=references, weights=weights)
 
     feet = fig.feet_on_floor if feet_on_floor is None else feet_on_floor
-    camera, passes = _camera(fig, options, feet)
+    camera, passes = _camera(fig, options)
     if camera and rr is not None:
         # the depths and scale to undo the perspective by, first: the references' (weighted means)
         depths, s = np.tensordot(fit.weights, fit.joints, 1), float(np.dot(fit.weights, fit.scale))
@@ -178,8 +178,9 @@ def reconstruct(fig: Figure, library, *, top_k: int = 10, feet_on_floor: bool | 
             points = orthographic_points(plane, depths, camera["focal_px"] / s, centre)
             phys = rebuild_from(points, refit_scale(fit, points, fig.visible, rr.fit_on) if rr else None)
             depths, s = phys.joints, phys.scale
-    elif feet and options.feet_perspective:
-        # both feet on one floor calibrate the perspective: undo it and reconstruct again
+    if feet and options.feet_perspective and not (fig.camera and options.use_camera):
+        # both feet on one floor calibrate the perspective (what an assumed camera left): undo it
+        # and reconstruct again
         for _ in range(2):
             distance = distance_from_level_feet(plane, phys.joints)
             if distance is None:

@@ -29,29 +29,40 @@ from core.rerank import RerankOptions  # noqa: E402
 from core.retrieval import RetrievalOptions  # noqa: E402
 
 PAPER = Options.paper()
+R16 = dict(keep=16, temperature=1.0)                     # the references before they were tuned on DEV
+BARE = replace(Options(), rerank=RerankOptions(**R16), assumed_focal=None)
 STEPS = [
     ("the paper's method", PAPER),
     ("+ ties broken by exact angles", replace(PAPER, retrieval=RetrievalOptions())),
     ("+ shoulders and hips from the figure",
      replace(PAPER, retrieval=RetrievalOptions(), physical=PhysicalOptions(girdle="figure", depth="paper"))),
     ("+ re-rank by 2D fit of joints, continuous turn",
-     replace(PAPER, retrieval=RetrievalOptions(), rerank=RerankOptions(pool=256, fit_on="joints", scale="torso"),
+     replace(PAPER, retrieval=RetrievalOptions(), rerank=RerankOptions(pool=256, fit_on="joints", scale="torso", **R16),
              physical=PhysicalOptions(girdle="figure", depth="paper"))),
-    ("+ fit on segment vectors", replace(PAPER, retrieval=RetrievalOptions(), rerank=RerankOptions(pool=256, scale="torso"),
+    ("+ fit on segment vectors", replace(PAPER, retrieval=RetrievalOptions(),
+                                         rerank=RerankOptions(pool=256, scale="torso", **R16),
                                          physical=PhysicalOptions(girdle="figure", depth="paper"))),
     ("+ probabilistic depths (image length vs 16 candidates)",
-     replace(PAPER, retrieval=RetrievalOptions(), rerank=RerankOptions(pool=256, scale="torso"),
+     replace(PAPER, retrieval=RetrievalOptions(), rerank=RerankOptions(pool=256, scale="torso", **R16),
              physical=PhysicalOptions(girdle="figure", depth="map"))),
-    ("+ scale s from the fits, not the torso's beta_1", replace(Options(), rerank=RerankOptions(pool=256))),
-    ("+ 4096 table candidates fitted, not 256 = Posture", Options()),
+    ("+ scale s from the fits, not the torso's beta_1", replace(BARE, rerank=RerankOptions(pool=256, **R16))),
+    ("+ 4096 table candidates fitted, not 256", BARE),
+    ("+ 32 references at temperature 0.5, not 16 at 1", replace(Options(), assumed_focal=None)),
+    ("+ a photo's perspective assumed (f = 3 image sizes) = Posture", Options()),
 ]
 TRIED = [
-    ("Posture, beta_1 from the 16 candidates", replace(Options(), rerank=RerankOptions(scale="torso"))),
-    ("Posture, 4 candidates instead of 16", replace(Options(), rerank=RerankOptions(keep=4))),
+    ("Posture, beta_1 from the 32 candidates", replace(Options(), rerank=RerankOptions(scale="torso"))),
+    ("Posture, 4 candidates instead of 32", replace(Options(), rerank=RerankOptions(keep=4))),
+    ("Posture, assumed f = 2 image sizes", replace(Options(), assumed_focal=2.0)),
+    ("Posture, assumed f = 4.5 image sizes", replace(Options(), assumed_focal=4.5)),
     ("Posture, brute-force fit of every posture", replace(Options(), rerank=RerankOptions(pool=10 ** 9))),
 ]
 FEET = [
     ("paper method, paper's feet (fulcrum, IK)", PAPER),
+    ("Posture without the assumed camera, paper's feet", replace(Options(), assumed_focal=None, feet_perspective=False,
+                                                                 floor="fulcrum")),
+    ("... floor between the ankles", replace(Options(), assumed_focal=None, feet_perspective=False)),
+    ("... + perspective from the feet", replace(Options(), assumed_focal=None)),
     ("Posture, paper's feet (fulcrum, IK)", replace(Options(), feet_perspective=False, floor="fulcrum")),
     ("Posture, floor between the ankles", replace(Options(), feet_perspective=False)),
     ("Posture, + perspective from the feet = Posture", Options()),

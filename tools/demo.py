@@ -141,9 +141,11 @@ def demo_sample(pkg, lib, folder: Path, entry: dict, out: Path, tmp: Path, size:
     t_addon = time.perf_counter() - t
     result = pa.reconstruction.last(context)["result"]
 
-    # the same figure through core directly
+    # the same figure through core directly, with the add-on's options (its reference camera is
+    # orthographic: no photo perspective assumed)
     t = time.perf_counter()
-    direct = core.reconstruct.reconstruct(core.figure.load_figure(fig_path), lib, top_k=scene.posture.top_k)
+    direct = core.reconstruct.reconstruct(core.figure.load_figure(fig_path), lib, top_k=scene.posture.top_k,
+                                          options=pa.reconstruction.OPTIONS)
     t_core = time.perf_counter() - t
 
     # what is on the mannequin now, back in the camera frame (pelvis at the origin, metres)
@@ -267,7 +269,8 @@ def main(argv=None) -> int:
                 r = demo_sample(pkg, lib, folder, entry, out, tmp, args.size)
             r["seconds"] = time.perf_counter() - t
             rows.append(r)
-            agree = "yes" if r["same_pivotal"] and r["core_vs_addon"] < 1e-6 else f"{r['core_vs_addon']:.1e}"
+            # the scene keeps the markers in float32: joints within 1e-5 are the same
+            agree = "yes" if r["same_pivotal"] and r["core_vs_addon"] < 1e-5 else f"{r['core_vs_addon']:.1e}"
             print(f"  {r['name']:<10} {r['root_direction']:>2}  {r['pa_mpjpe_mm']:>5.0f} mm  {r['nrmse']:>6.3f}  "
                   f"{r['nrmse_pivotal']:>7.3f}  {r['pa_mpjpe_mm_mannequin']:>6.0f} mm  {agree:>10}  "
                   f"{r['seconds']:.1f} s  -> {r['sheet']}")

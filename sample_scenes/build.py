@@ -233,6 +233,19 @@ def render(scene, camera, path):
     return Path(path)
 
 
+def read_image(path):
+    """A PNG as (h, w, 4) float, row 0 at the top (bpy reads it; pixels come bottom row first)."""
+    import bpy
+    img = bpy.data.images.load(str(path))
+    try:
+        w, h = img.size
+        buf = np.empty(w * h * 4, dtype=np.float32)
+        img.pixels.foreach_get(buf)
+    finally:
+        bpy.data.images.remove(img)
+    return buf.reshape(h, w, 4)[::-1].astype(np.float64)
+
+
 def body_of(armature):
     for child in armature.children:
         if child.type == 'MESH':

@@ -40,19 +40,6 @@ REC_ALPHA = 0.88
 SIDE_TURN = math.pi / 2.0       # the side camera: turned 90 degrees about the vertical, toward the person's left
 
 
-def read_image(path):
-    """A PNG as (h, w, 4) float, row 0 at the top (bpy reads it; pixels come bottom row first)."""
-    import bpy
-    img = bpy.data.images.load(str(path))
-    try:
-        w, h = img.size
-        buf = np.empty(w * h * 4, dtype=np.float32)
-        img.pixels.foreach_get(buf)
-    finally:
-        bpy.data.images.remove(img)
-    return buf.reshape(h, w, 4)[::-1].astype(np.float64)
-
-
 def samples_ready(folder: Path, size: int) -> bool:
     index = folder / "index.json"
     if not index.exists():
@@ -183,10 +170,10 @@ def demo_sample(pkg, lib, folder: Path, entry: dict, out: Path, tmp: Path, size:
     for view, cam in (("ref", plane.camera), ("side", side)):
         for who, show in (("rec", body_rec), ("ghost", body_ghost)):
             body_rec.hide_render, body_ghost.hide_render = show is not body_rec, show is not body_ghost
-            layers[view, who] = read_image(B.render(scene, cam, tmp / f"{name}-{view}-{who}.png"))
+            layers[view, who] = B.read_image(B.render(scene, cam, tmp / f"{name}-{view}-{who}.png"))
 
     # the panels
-    reference = read_image(png)[..., :3]
+    reference = B.read_image(png)[..., :3]
     fig = json.loads(fig_path.read_text())
     markers = {n: (tuple(p) if p is not None else None) for n, p in fig["joints"].items()}
     links = pa.physical_links.LINKS

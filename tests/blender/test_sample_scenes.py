@@ -141,19 +141,13 @@ def test_same_arguments_same_figures(samples, tmp_path):
 
 def test_contact_sheet_png_round_trip(tmp_path):
     """tools/demo.py's PNG writer (numpy + zlib, every PNG filter) reads back exactly in Blender."""
-    from sample_scenes import sheet
+    from sample_scenes import build, sheet
     rng = np.random.default_rng(0)
     img = rng.integers(0, 256, (23, 37, 3)).astype(np.uint8)
     img[8:14] = img[7]                       # flat rows and ramps favour different filters
     img[:, 20:] = np.arange(17, dtype=np.uint8)[None, :, None] * 9
     path = sheet.write_png(tmp_path / "t.png", img)
-    im = bpy.data.images.load(str(path))
-    try:
-        w, h = im.size
-        buf = np.empty(w * h * 4, dtype=np.float32)
-        im.pixels.foreach_get(buf)
-    finally:
-        bpy.data.images.remove(im)
-    got = np.round(buf.reshape(h, w, 4)[::-1, :, :3] * 255).astype(int)
-    assert (w, h) == (37, 23)
+    read = build.read_image(path)                # bpy's reader
+    got = np.round(read[..., :3] * 255).astype(int)
+    assert read.shape == (23, 37, 4)
     assert np.array_equal(got, img.astype(int))

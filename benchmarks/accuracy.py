@@ -13,20 +13,18 @@ unless --cache names a folder outside the repository.
 
 from __future__ import annotations
 
-import os
-
-# as `python -m core` runs (core/__main__.py): BLAS on one thread
-for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
-
-import argparse  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
-
-import numpy as np  # noqa: E402
+import argparse
+import sys
+import time
+from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from core.blas import one_thread  # noqa: E402
+
+one_thread()                     # as `python -m core` runs, before numpy loads
+
+import numpy as np  # noqa: E402
 
 from benchmarks.splits import split  # noqa: E402
 from core.builtin import load_builtin_library  # noqa: E402

@@ -15,23 +15,21 @@ on one thread, as the command line sets it.
 
 from __future__ import annotations
 
-import os
-
-# as `python -m core` runs (core/__main__.py): BLAS threads only slow the small products down
-for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
-
-import argparse  # noqa: E402
-import platform  # noqa: E402
-import sys  # noqa: E402
-import tempfile  # noqa: E402
-import time  # noqa: E402
-from dataclasses import replace  # noqa: E402
-from pathlib import Path  # noqa: E402
-
-import numpy as np  # noqa: E402
+import argparse
+import platform
+import sys
+import tempfile
+import time
+from dataclasses import replace
+from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from core.blas import one_thread  # noqa: E402
+
+one_thread()                     # as `python -m core` runs, before numpy loads
+
+import numpy as np  # noqa: E402
 
 from benchmarks.splits import split  # noqa: E402
 from core.bvh import load_clip  # noqa: E402

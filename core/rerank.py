@@ -75,16 +75,21 @@ def _fit(moments, thetas):
 FIT_PAIRS = [(J[a], J[b]) for a, b in GIRDLE_JOINTS] + list(zip(SEGMENT_PARENT.tolist(), SEGMENT_CHILD.tolist()))
 
 
+def _seen(visible):
+    """Which of FIT_PAIRS the figure shows: both ends visible."""
+    return np.array([visible[a] and visible[b] for a, b in FIT_PAIRS])
+
+
 def _pairs(visible):
     """The visible segment and girdle vectors of FIT_PAIRS: (parents, children)."""
-    return np.array([(a, b) for a, b in FIT_PAIRS if visible[a] and visible[b]]).T
+    return np.array(FIT_PAIRS)[_seen(visible)].T
 
 
 def _basis_moments(library, cand, lengths, girdle_scale, points, visible):
     """_moments of the segment and girdle vectors (no shift), straight from the gathered fit
     basis: each sum is a product with a 13-vector that holds the figure's vectors and lengths
     (0 for a pair not seen), so no per-candidate vectors are formed. float32, as the basis."""
-    seen = np.array([visible[a] and visible[b] for a, b in FIT_PAIRS])
+    seen = _seen(visible)
     a, b = np.array(FIT_PAIRS).T
     f = np.where(seen[:, None], points[b] - points[a], 0.0)
     w = np.where(seen, np.concatenate([np.full(len(GIRDLE_JOINTS), girdle_scale), lengths]), 0.0)

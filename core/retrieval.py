@@ -105,8 +105,8 @@ def _mask_levels(opts: RetrievalOptions, bins: int):
 
 
 def _integer_scores(codes, bins, a_f, voting, k, opts):
-    """About 65000 S_i / sum W_j, uint16, for every posture: the fast pass, its largest error in
-    those units, and the units per unit of S.
+    """About 65000 S_i / sum W_j, uint16, for every posture: the fast pass, and its largest error
+    in those units.
 
     A level of S_ij is one "any of these cells" test and a cell one equality test on the byte
     codes, done for the nine segments at once (an order of magnitude faster than table
@@ -143,7 +143,7 @@ def _integer_scores(codes, bins, a_f, voting, k, opts):
                 np.multiply(count if run.stop - run.start > 1 else hits[run.start], value, out=term,
                             dtype=np.uint16)                      # not in uint8: it would wrap
                 total[start:stop] += term
-    return total, 0.5 * len(levels) * len(weights) + 1, quantum
+    return total, 0.5 * len(levels) * len(weights) + 1
 
 
 def _runs(values):
@@ -182,7 +182,7 @@ def _ranked(library, alpha, voting, k, top_k, opts):
     top_k = min(top_k, len(library))
     # the fast integer pass, then exact scores for every posture that can still be in the top K:
     # those within the fast pass's error (twice: the K-th best's and their own) of the K-th best
-    fast, error, _ = _integer_scores(library.codes, library.bins, quantise(alpha, library.bins), voting, k, opts)
+    fast, error = _integer_scores(library.codes, library.bins, quantise(alpha, library.bins), voting, k, opts)
     near = np.flatnonzero(fast >= _threshold(fast, top_k) - int(np.ceil(2 * error)))
     exact = scores(library.codes[:, :, near], library.bins, alpha, voting, k, opts)
     # every posture scoring at least the k-th best is in the pool, ties included
@@ -205,7 +205,7 @@ def shortlist(library, alpha: np.ndarray, voting: np.ndarray, k: int, size: int,
     A posture is left out only for a score below the size-th best's by less than the fast pass's
     rounding (0.007 of a unit of S with the default mask)."""
     size = min(size, len(library))
-    fast, _, _ = _integer_scores(library.codes, library.bins, quantise(alpha, library.bins), voting, k, opts)
+    fast, _ = _integer_scores(library.codes, library.bins, quantise(alpha, library.bins), voting, k, opts)
     near = np.flatnonzero(fast >= _threshold(fast, size))
     best = np.argsort(np.iinfo(np.uint16).max - fast[near], kind="stable")[:size]   # radix sort of 16 bits
     return near[best]

@@ -34,7 +34,7 @@ class POSTURE_OT_reconstruct(bpy.types.Operator):
 
     def execute(self, context):
         def run():
-            result = rc.run(context, candidate=None if self.candidate < 0 else self.candidate)
+            rc.run(context, candidate=None if self.candidate < 0 else self.candidate)
             return f"Posed with {context.window_manager.posture.result_info}"
         return guarded(self, run)
 

@@ -64,6 +64,8 @@ class Bvh:
 def read_bvh(path) -> Bvh:
     """Read and parse a BVH file; any problem with the file is BadInput(path, ...)."""
     path = Path(path)
+    if path.exists() and not path.is_dir() and not path.is_file():
+        raise BadInput(path, "not a regular file (a FIFO or a device?): cannot read it as BVH")
     try:
         # utf-8-sig drops a byte-order mark; undecodable bytes only matter in
         # joint names, so they must not stop the reading.
@@ -654,10 +656,13 @@ class Clip:
         return skeleton_height(self.rest)
 
 
+MAX_STEP = 10**9
+
+
 def load_clip(path, joint_map=None, unit=None, step=1) -> Clip:
     """Read a BVH file into a Clip: the 14 joints (and head) of every step-th frame."""
-    if isinstance(step, bool) or not isinstance(step, (int, np.integer)) or step < 1:
-        raise BadInput("--step", f"the step must be a whole number >= 1, not {step!r}")
+    if isinstance(step, bool) or not isinstance(step, (int, np.integer)) or not 1 <= step <= MAX_STEP:
+        raise BadInput("--step", f"the step must be a whole number from 1 to {MAX_STEP}, not {step!r}")
     path = Path(path)
     bvh = read_bvh(path)
     where = str(path)

@@ -11,27 +11,25 @@ import argparse
 import json
 import sys
 import time
+import warnings
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
+from .bvh import iter_bvh_files
 from .errors import BadInput
-from .io import write_atomic
+from .figure import read_json_file
+from .io import check_output, write_atomic
+from .library import BUILTIN, open_library
 from .reconstruct import METHODS
 
-BUILTIN = "builtin"
 
 
 def _read_map(path):
     if path is None:
         return None
-    try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise BadInput(path, f"cannot read the joint map ({exc.strerror or exc})") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise BadInput(path, f"malformed JSON ({exc})") from None
+    data = read_json_file(path, "a joint map")
     if not isinstance(data, dict) or not all(isinstance(k, str) and isinstance(v, str) for k, v in data.items()):
         raise BadInput(path, 'a joint map is an object of joint names to skeleton names: {"left_elbow": "..."}')
     return data
@@ -46,28 +44,27 @@ def _unit(value):
         return value  # a unit name, checked by the BVH reader
 
 
-def open_library(sources, joint_map=None, step=1, unit=None, allow_build=True):
-    """`builtin`, a library file, or (allow_build) motion capture to build a library from."""
-    from .builtin import load_builtin_library
-    from .library import build_library, load_library
-
-    if list(map(str, sources)) == [BUILTIN]:
-        return load_builtin_library()
-    if len(sources) == 1 and Path(sources[0]).suffix.lower() == ".npz" and _is_library(sources[0]):
-        return load_library(sources[0])
-    if not allow_build:
-        raise BadInput(sources[0], "not a posture library file (build one with build-library)")
-    return build_library(sources, joint_map=joint_map, step=step, unit=unit)
+def _input_files(sources) -> list:
+    """The files a run reads (folders expanded), so that no output can replace one of them."""
+    files = []
+    for source in map(Path, sources):
+        if source.is_dir():
+            files += iter_bvh_files([source])
+        elif source.exists():
+            files.append(source)
+    return files
 
 
-def _is_library(path) -> bool:
-    """A library file holds format_version; a posture-positions/1 file does not."""
-    import zipfile
-    try:
-        with zipfile.ZipFile(path) as z:
-            return "format_version.npy" in z.namelist()
-    except (OSError, zipfile.BadZipFile):
-        return True  # let load_library say what is wrong with it
+class Progress:
+    """A counter on standard error, only when it is a terminal (a log or a pipe gets none)."""
+
+    def __init__(self, what: str):
+        self.what, self.shown = what, sys.stderr.isatty()
+
+    def __call__(self, done, total, name=""):
+        if self.shown:
+            end = "\n" if done == total else ""
+            print(f"\r{self.what} {done}/{total} {name}"[:100].ljust(100), end=end, file=sys.stderr, flush=True)
 
 
 def cmd_build_library(args):
@@ -75,11 +72,14 @@ def cmd_build_library(args):
     from .library import build_library
 
     t0 = time.perf_counter()
+    inputs = _input_files(args.sources) + ([args.map] if args.map else [])
+    check_output(args.output, inputs)
     if list(args.sources) == [BUILTIN]:
         library = build_builtin_library()
     else:
-        library = build_library(args.sources, joint_map=_read_map(args.map), step=args.step, unit=_unit(args.unit))
-    library.save(args.output)
+        library = build_library(args.sources, joint_map=_read_map(args.map), step=args.step, unit=_unit(args.unit),
+                                progress=Progress("reading"))
+    library.save(args.output, inputs)
     print(f"{args.output}: {len(library)} postures from {len(library.source_names)} clips "
           f"in {time.perf_counter() - t0:.2f} s", file=sys.stderr)
     return 0
@@ -89,51 +89,75 @@ def _options(args):
     from .reconstruct import Options
     options = Options.named(args.method)
     if args.assumed_focal is not None:
-        if args.assumed_focal < 0:
-            raise BadInput("--assumed-focal", "must be 0 (none) or a focal length > 0 in image sizes")
+        if not (args.assumed_focal == 0 or 0.1 <= args.assumed_focal <= 100):
+            raise BadInput("--assumed-focal", "must be 0 (none) or a focal length of 0.1 to 100 image sizes, "
+                                              f"not {args.assumed_focal:g}")
         options = replace(options, assumed_focal=args.assumed_focal or None)
+    limit = options.rerank.keep if options.rerank else None     # the re-ranking lists its references
+    if limit and getattr(args, "top_k", 0) > limit:
+        raise BadInput("--top-k", f"at most {limit} candidates with --method {args.method}")
     return options
 
 
-def cmd_reconstruct(args):
+def _result_line(path, library, args, options):
+    """One figure's posture-result/1 line and its exit status: 0, 2 (bad input) or 1 (our bug).
+    A failure of one figure never ends the batch (CONTRACT §4)."""
     from .figure import load_figure
     from .reconstruct import error_dict, reconstruct, result_to_dict
 
+    try:
+        fig = load_figure(path)
+        result = reconstruct(fig, library, top_k=args.top_k, feet_on_floor=True if args.feet_on_floor else None,
+                             options=options)
+        return json.dumps(result_to_dict(result, str(path)), allow_nan=False), 0
+    except BadInput as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return json.dumps(error_dict(str(path), str(exc))), 2
+    except Exception as exc:  # a bug of ours, not the user's: that figure's error, and exit 1 at the end
+        message = ("internal error: the reconstruction is not finite" if isinstance(exc, ValueError)
+                   and "JSON compliant" in str(exc) else f"internal error: {exc.__class__.__name__}: {exc}")
+        print(f"error: {BadInput(path, message + ' (please report it)')}", file=sys.stderr)
+        return json.dumps(error_dict(str(path), message)), 1
+
+
+def cmd_reconstruct(args):
     options = _options(args)
+    if args.output:
+        check_output(args.output, [*args.figures, args.library])
     library = open_library([args.library], allow_build=False)
     lines, status = [], 0
-    for path in args.figures:
-        try:
-            fig = load_figure(path)
-            result = reconstruct(fig, library, top_k=args.top_k, feet_on_floor=True if args.feet_on_floor else None,
-                                 options=options)
-            lines.append(result_to_dict(result, str(path)))
-        except BadInput as exc:
-            print(f"error: {exc}", file=sys.stderr)
-            lines.append(error_dict(str(path), str(exc)))
-            status = 2
-    text = "".join(json.dumps(line) + "\n" for line in lines)
+    progress = Progress("figure")
+    for n, path in enumerate(args.figures, start=1):
+        line, code = _result_line(path, library, args, options)
+        lines.append(line + "\n")
+        status = max(status, code) if 1 not in (status, code) else 1
+        progress(n, len(args.figures))
+    text = "".join(lines)
     if args.output:
-        write_atomic(args.output, text)
+        write_atomic(args.output, text, [*args.figures, args.library])
     else:
         sys.stdout.write(text)
     return status
 
 
 def cmd_evaluate(args):
-    from .bvh import iter_bvh_files, load_clip
+    from .bvh import load_clip
     from .evaluate import evaluate, format_table, summarise, write_report
 
     options = _options(args)
-    library = open_library(args.library, step=args.step)
+    if args.json:
+        check_output(args.json, _input_files(args.library) + _input_files(args.test))
     test_files = iter_bvh_files(args.test)
+    if not test_files:
+        raise BadInput(", ".join(map(str, args.test)), "no BVH files to test on")
+    library = open_library(args.library, step=args.step, progress=Progress("reading"))
     shared = {p.name for p in test_files} & set(library.source_names)
     if shared:
         raise BadInput(sorted(shared)[0], "is both in the library and in the test set (CONTRACT §7)")
     clips = [load_clip(p) for p in test_files]
     t0 = time.perf_counter()
     records = evaluate(library, clips, seed=args.seed, every=args.every, feet_on_floor=args.feet_on_floor,
-                       options=options, with_camera=args.with_camera)
+                       options=options, with_camera=args.with_camera, progress=Progress("clip"))
     summary = summarise(records)
     print(f"library: {len(library)} postures; test: {len(records)} figures from {len(clips)} clips; "
           f"seed {args.seed}; method {args.method}; {time.perf_counter() - t0:.1f} s")
@@ -143,17 +167,16 @@ def cmd_evaluate(args):
                 "every": args.every, "step": args.step, "feet_on_floor": args.feet_on_floor,
                 "library_postures": len(library), "method": args.method,
                 "with_camera": args.with_camera}
-        write_report(args.json, summary, records, meta)
+        write_report(args.json, summary, records, meta, _input_files(args.library) + _input_files(args.test))
     return 0
 
 
 def cmd_demo(args):
     """Reconstruct a small figure made on the spot against the built-in library (the quick check)."""
-    from .builtin import load_builtin_library
     from .figure import parse_figure
     from .reconstruct import reconstruct, result_to_dict
 
-    library = load_builtin_library()
+    library = open_library([BUILTIN])
     figure = {
         "format": "posture-figure/1", "image": {"width": 1000, "height": 1000}, "root_direction": "front-left",
         "joints": {"pelvis": [500, 560], "neck": [505, 300], "left_shoulder": [570, 320],
@@ -169,8 +192,36 @@ def cmd_demo(args):
     return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with its usage errors on one line (the contract's bad-input message), exit 2."""
+
+    def error(self, message):
+        self.exit(2, f"error: {self.prog}: {' '.join(message.split())} (see --help)\n")
+
+
+def _count(text: str) -> int:
+    """A whole number from 1 to 10^9 (--step, --every, --top-k)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if not 1 <= value <= 10**9:
+        raise argparse.ArgumentTypeError(f"must be from 1 to 1000000000, not {text}")
+    return value
+
+
+def _finite(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not np.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be finite, not {text}")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m core",
+    parser = _Parser(prog="python -m core",
                                      description="Posture: 3D human posture from a single image (Chiu et al.).")
     sub = parser.add_subparsers(dest="command", required=True)
 
@@ -179,7 +230,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="BVH files or folders, posture-positions/1 .npz files, or 'builtin'")
     p.add_argument("-o", "--output", required=True, metavar="LIB.npz")
     p.add_argument("--map", metavar="MAP.json", help="joint names of an unusual skeleton")
-    p.add_argument("--step", type=int, default=1, help="keep every N-th frame (default 1)")
+    p.add_argument("--step", type=_count, default=1, help="keep every N-th frame (default 1)")
     p.add_argument("--unit", help="metres per BVH unit, or m, cm, mm, in, ft (default: guessed from the height)")
     p.set_defaults(run=cmd_build_library)
 
@@ -187,11 +238,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("figures", nargs="+", metavar="FIGURE.json")
     p.add_argument("--library", required=True, metavar="LIB.npz", help="a library file or 'builtin'")
     p.add_argument("-o", "--output", metavar="OUT.jsonl", help="default: standard output")
-    p.add_argument("--top-k", type=int, default=10, help="candidates listed per figure (default 10)")
+    p.add_argument("--top-k", type=_count, default=10, help="candidates listed per figure (default 10)")
     p.add_argument("--feet-on-floor", action="store_true", help="apply the feet-floor constraint to every figure")
     p.add_argument("--method", choices=METHODS, default="posture",
                    help="posture (default: re-ranked retrieval, probabilistic depths) or paper (as printed)")
-    p.add_argument("--assumed-focal", type=float, metavar="F",
+    p.add_argument("--assumed-focal", type=_finite, metavar="F",
                    help="a figure without a camera: assume a focal length of F image sizes (posture: 3; 0: none)")
     p.set_defaults(run=cmd_reconstruct)
 
@@ -201,13 +252,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--test", nargs="+", required=True, metavar="SRC", help="BVH files or folders to test on")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--json", metavar="OUT", help="write the summary and every figure's scores")
-    p.add_argument("--step", type=int, default=1, help="library: keep every N-th frame")
-    p.add_argument("--every", type=int, default=10, help="test: every N-th frame (default 10)")
+    p.add_argument("--step", type=_count, default=1, help="library: keep every N-th frame")
+    p.add_argument("--every", type=_count, default=10, help="test: every N-th frame (default 10)")
     p.add_argument("--feet-on-floor", action="store_true")
     p.add_argument("--method", choices=METHODS, default="posture", help="posture (default) or paper")
     p.add_argument("--with-camera", action="store_true",
                    help="beyond the protocol: give each figure its true focal length and principal point")
-    p.add_argument("--assumed-focal", type=float, metavar="F",
+    p.add_argument("--assumed-focal", type=_finite, metavar="F",
                    help="a figure without a camera: assume a focal length of F image sizes (posture: 3; 0: none)")
     p.set_defaults(run=cmd_evaluate)
 
@@ -218,10 +269,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
-    for name in ("step", "every", "top_k"):
-        if getattr(args, name, 1) < 1:
-            print(f"error: --{name.replace('_', '-')} must be at least 1", file=sys.stderr)
-            return 2
+    # degenerate input is refused or reported per figure, and every output is checked finite:
+    # numpy's warnings on the way would only be noise on standard error
+    warnings.simplefilter("ignore", RuntimeWarning)
+    np.seterr(all="ignore")
     try:
         return args.run(args)
     except BadInput as exc:

@@ -9,6 +9,8 @@ class BadInput(Exception):
     """Input the user can fix: malformed file, invalid figure, unusable library."""
 
     def __init__(self, where, problem: str):
-        self.where = str(where)
+        where = str(where)
+        # a file name with a newline or an escape character would break the one line: quote it
+        self.where = where if where.isprintable() else repr(where)
         self.problem = " ".join(str(problem).split())
         super().__init__(f"{self.where}: {self.problem}")

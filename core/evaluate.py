@@ -117,7 +117,7 @@ def evaluate(library, clips, seed: int = 0, every: int = 10, feet_on_floor: bool
     """
     rng = np.random.default_rng(seed)
     records = []
-    for clip in clips:
+    for n, clip in enumerate(clips, start=1):
         lengths = median_segment_lengths(clip.joints)
         group = Path(clip.source).stem.split("_")[0]
         for i in range(0, len(clip.joints), every):
@@ -151,7 +151,7 @@ def evaluate(library, clips, seed: int = 0, every: int = 10, feet_on_floor: bool
                 rec.legs, rec.legs_floor = leg_errors(off, truth, clip.height), leg_errors(on, truth, clip.height)
             records.append(rec)
         if progress:
-            progress(clip.source)
+            progress(n, len(clips), clip.source)
     return records
 
 
@@ -210,7 +210,18 @@ def format_table(summary: dict) -> str:
     return "\n".join(out)
 
 
-def write_report(path, summary: dict, records: list[Record], meta: dict) -> None:
+def _defined(value):
+    """A score with nothing to score (no segment counted for the depth signs) is null, not NaN."""
+    if isinstance(value, dict):
+        return {k: _defined(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_defined(v) for v in value]
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    return value
+
+
+def write_report(path, summary: dict, records: list[Record], meta: dict, inputs=()) -> None:
     data = {"meta": meta, "summary": summary,
             "figures": [{k: v for k, v in r.__dict__.items()} for r in records]}
-    write_atomic(path, json.dumps(data, indent=1) + "\n")
+    write_atomic(path, json.dumps(_defined(data), indent=1, allow_nan=False) + "\n", inputs)

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -20,7 +22,14 @@ from .errors import BadInput
 from .io import write_atomic
 
 FORMAT = "posture-figure/1"
-_KEYS = {"format", "image", "root_direction", "joints", "segment_lengths", "feet_on_floor", "camera"}
+
+# Plausibility bounds: a figure is a few kB of pixel positions on a photo. Past these the input
+# is a mistake (a wrong unit, a stray marker), and its numbers would only overflow downstream.
+MAX_FIGURE_BYTES = 10_000_000
+MAX_PIXELS = 1e6            # an image side, or a coordinate without an image
+IMAGE_MARGIN = 1.0          # joints and principal point may lie this many image sizes outside it
+MAX_JOINT_SPREAD = 50.0     # a joint lies within this many torso image lengths of the pelvis
+LENGTH_RANGE = (1e-6, 1e9)  # segment_lengths in any unit, but a person's
 
 
 @dataclass
@@ -48,10 +57,21 @@ class Figure:
 
 def _number(value, where, what) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise BadInput(where, f"{what} must be a number, not {json.dumps(value)[:40]}")
-    if not math.isfinite(value):
-        raise BadInput(where, f"{what} must be finite, not {value}")
-    return float(value)
+        raise BadInput(where, f"{what} must be a number, not {_shown(value)}")
+    try:
+        number = float(value)
+    except OverflowError:                   # an integer of hundreds of digits
+        number = math.inf
+    if not math.isfinite(number):
+        raise BadInput(where, f"{what} must be a finite number, not {_shown(value)}")
+    return number
+
+
+def _shown(value) -> str:
+    """A short rendering of a JSON value for a message (never one of thousands of digits)."""
+    text = value if isinstance(value, str) else json.dumps(value) if not isinstance(value, int) \
+        else (str(value) if abs(value) < 10 ** 40 else "an integer of many digits")
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 def parse_root_direction(value, where) -> int | str:
@@ -62,11 +82,11 @@ def parse_root_direction(value, where) -> int | str:
             return "auto"
         if key in ROOT_DIRECTION_NAMES:
             return ROOT_DIRECTION_NAMES.index(key) + 1
-        if key.isdigit():
-            value = int(key)
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or value != int(value) or not 1 <= value <= 8:
-        raise BadInput(where, f"root_direction must be 1..8, a direction name or \"auto\", not {json.dumps(value)}")
-    return int(value)
+        if key in {str(k) for k in range(1, 9)}:
+            return int(key)
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and value in range(1, 9):
+        return int(value)
+    raise BadInput(where, f"root_direction must be 1..8, a direction name or \"auto\", not {_shown(value)}")
 
 
 def parse_segment_lengths(data, where) -> dict:
@@ -83,6 +103,9 @@ def parse_segment_lengths(data, where) -> dict:
         length = _number(data[key], where, f"segment_lengths.{key}")
         if length <= 0:
             raise BadInput(where, f"segment_lengths.{key} must be > 0, not {length:g}")
+        if not LENGTH_RANGE[0] <= length <= LENGTH_RANGE[1]:
+            raise BadInput(where, f"segment_lengths.{key} = {length:g} is not a person's segment in any unit "
+                                  f"(expected {LENGTH_RANGE[0]:g} to {LENGTH_RANGE[1]:g})")
         lengths.update((name, length) for name in names)
     return lengths
 
@@ -91,8 +114,64 @@ def _point(value, where, name):
     if value is None:
         return (math.nan, math.nan)
     if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise BadInput(where, f"joint {name} must be [u, v] or null")
-    return (_number(value[0], where, f"joint {name}"), _number(value[1], where, f"joint {name}"))
+        raise BadInput(where, f"{name} must be [u, v] or null")
+    return (_number(value[0], where, name), _number(value[1], where, name))
+
+
+def _within(point, where, what, fig: "Figure") -> None:
+    """A pixel position on (or near) the photo: inside the image grown by IMAGE_MARGIN sizes, else
+    within MAX_PIXELS of the origin."""
+    if fig.width and fig.height:
+        lo = -IMAGE_MARGIN * np.array([fig.width, fig.height])
+        hi = (1 + IMAGE_MARGIN) * np.array([fig.width, fig.height])
+        if np.all((point >= lo) & (point <= hi)):
+            return
+        raise BadInput(where, f"{what} at ({point[0]:g}, {point[1]:g}) lies far outside the "
+                              f"{fig.width:g} x {fig.height:g} image")
+    if np.all(np.abs(point) <= MAX_PIXELS):
+        return
+    raise BadInput(where, f"{what} at ({point[0]:g}, {point[1]:g}) is not a pixel position "
+                          f"(|u| and |v| at most {MAX_PIXELS:g})")
+
+
+def _parse_image(data, where, fig: "Figure") -> None:
+    image = data.get("image")
+    if image is None:
+        return
+    if not isinstance(image, dict):
+        raise BadInput(where, "image must be an object {\"width\": W, \"height\": H, \"path\": ...}")
+    for key in ("width", "height"):
+        if key in image:
+            value = _number(image[key], where, f"image.{key}")
+            if not 0 < value <= MAX_PIXELS:
+                raise BadInput(where, f"image.{key} must be > 0 and at most {MAX_PIXELS:g} pixels, not {value:g}")
+            setattr(fig, key, value)
+    if image.get("path") is not None:
+        if not isinstance(image["path"], str):
+            raise BadInput(where, "image.path must be a string")
+        fig.image_path = image["path"]
+
+
+def _parse_camera(data, where, fig: "Figure") -> None:
+    camera = data.get("camera")
+    if camera is None:
+        return
+    if not isinstance(camera, dict) or "focal_px" not in camera:
+        raise BadInput(where, "camera must be {\"focal_px\": F, \"principal_point\": [cx, cy]}")
+    focal = _number(camera["focal_px"], where, "camera.focal_px")
+    # the figure seen through a lens this short would span more than ~127 degrees: no photo does
+    extent = float(np.nanmax(np.ptp(fig.points[fig.visible], axis=0)))
+    if not 0.25 * extent <= focal <= 1e3 * MAX_PIXELS:
+        raise BadInput(where, f"camera.focal_px = {focal:g} is not a photo's focal length for a figure "
+                              f"{extent:.0f} px across (expected {0.25 * extent:.0f} to {1e3 * MAX_PIXELS:g})")
+    pp = camera.get("principal_point")
+    if pp is not None:
+        pp = np.array(_point(pp, where, "camera.principal_point"))
+        if np.isnan(pp[0]):
+            pp = None
+        else:
+            _within(pp, where, "camera.principal_point", fig)
+    fig.camera = {"focal_px": focal, "principal_point": None if pp is None else pp.tolist()}
 
 
 def parse_figure(data, where: str) -> Figure:
@@ -100,7 +179,7 @@ def parse_figure(data, where: str) -> Figure:
     if not isinstance(data, dict):
         raise BadInput(where, "a figure must be a JSON object")
     if data.get("format") != FORMAT:
-        raise BadInput(where, f"format must be {FORMAT!r}, not {json.dumps(data.get('format'))}")
+        raise BadInput(where, f"format must be {FORMAT!r}, not {_shown(data.get('format'))}")
     joints = data.get("joints")
     if not isinstance(joints, dict):
         raise BadInput(where, "joints must be an object of the 14 joint names")
@@ -110,64 +189,77 @@ def parse_figure(data, where: str) -> Figure:
     missing = [n for n in JOINTS if n not in joints]
     if missing:
         raise BadInput(where, f"joints lacks {', '.join(missing)} (use null for a hidden joint)")
-    points = np.array([_point(joints[n], where, n) for n in JOINTS], dtype=np.float64)
-    head_top = None
+    fig = Figure(name=str(where), points=np.array([_point(joints[n], where, f"joint {n}") for n in JOINTS]))
     if joints.get("head_top") is not None:
-        head_top = np.array(_point(joints["head_top"], where, "head_top"))
+        fig.head_top = np.array(_point(joints["head_top"], where, "joint head_top"))
+    _parse_image(data, where, fig)
 
-    fig = Figure(name=str(where), points=points)
     for n in ("pelvis", "neck"):
         if not fig.visible[JOINT_INDEX[n]]:
             raise BadInput(where, f"the {n} must be visible (it anchors the torso)")
-    if np.allclose(points[JOINT_INDEX["pelvis"]], points[JOINT_INDEX["neck"]]):
+    for n, p in zip(JOINTS, fig.points):
+        if not np.isnan(p[0]):
+            _within(p, where, f"joint {n}", fig)
+    pelvis = fig.points[JOINT_INDEX["pelvis"]]
+    torso = float(np.hypot(*(fig.points[JOINT_INDEX["neck"]] - pelvis)))
+    if torso <= 1e-9 * max(1.0, float(np.abs(pelvis).max())):
         raise BadInput(where, "pelvis and neck coincide: the torso has no length in the image")
+    spread = np.hypot(*(fig.points[fig.visible] - pelvis).T).max() / torso
+    if spread > MAX_JOINT_SPREAD:
+        far = JOINTS[int(np.nanargmax(np.hypot(*(fig.points - pelvis).T)))]
+        raise BadInput(where, f"joint {far} lies {spread:.0f} torso lengths from the pelvis: a misplaced marker?")
     if int(fig.visible_segments[1:].sum()) < 2:
         raise BadInput(where, "fewer than two limb segments are visible")
 
     fig.root_direction = parse_root_direction(data.get("root_direction", "auto"), where)
-    image = data.get("image") or {}
-    if not isinstance(image, dict):
-        raise BadInput(where, "image must be an object")
-    for key in ("width", "height"):
-        if key in image:
-            value = _number(image[key], where, f"image.{key}")
-            if value <= 0:
-                raise BadInput(where, f"image.{key} must be > 0")
-            setattr(fig, key, value)
-    if image.get("path") is not None:
-        if not isinstance(image["path"], str):
-            raise BadInput(where, "image.path must be a string")
-        fig.image_path = image["path"]
     fig.segment_lengths = parse_segment_lengths(data.get("segment_lengths"), where)
-    feet = data.get("feet_on_floor", False)
-    if not isinstance(feet, bool):
+    feet = data.get("feet_on_floor")                 # null: as if absent
+    if feet is not None and not isinstance(feet, bool):
         raise BadInput(where, "feet_on_floor must be true or false")
-    fig.feet_on_floor = feet
-    camera = data.get("camera")
-    if camera is not None:
-        if not isinstance(camera, dict) or "focal_px" not in camera:
-            raise BadInput(where, "camera must be {\"focal_px\": F, \"principal_point\": [cx, cy]}")
-        focal = _number(camera["focal_px"], where, "camera.focal_px")
-        if focal <= 0:
-            raise BadInput(where, "camera.focal_px must be > 0")
-        pp = camera.get("principal_point")
-        fig.camera = {"focal_px": focal,
-                      "principal_point": list(_point(pp, where, "camera.principal_point")) if pp is not None else None}
-    fig.head_top = head_top
+    fig.feet_on_floor = bool(feet)
+    _parse_camera(data, where, fig)
     return fig
 
 
-def load_figure(path) -> Figure:
+def _unique_keys(pairs):
+    """JSON objects with a key given twice are ambiguous: refuse them rather than keep the last."""
+    keys = [k for k, _ in pairs]
+    if len(set(keys)) != len(keys):
+        dup = next(k for k in keys if keys.count(k) > 1)
+        raise ValueError(f"the key {dup!r} is given twice")
+    return dict(pairs)
+
+
+def read_json_file(path, what: str, max_bytes: int = MAX_FIGURE_BYTES):
+    """A small JSON document from a regular file; BadInput naming the file for anything wrong with it
+    (not a regular file, too large, not UTF-8, malformed, nested too deeply, duplicate keys)."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise BadInput(path, f"cannot read the figure ({exc.__class__.__name__}: {exc.strerror or exc})") from None
+        st = os.stat(path)
+        if not stat.S_ISREG(st.st_mode):
+            raise BadInput(path, f"not a regular file: cannot read it as {what}")
+        if st.st_size > max_bytes:
+            raise BadInput(path, f"{st.st_size / 1e6:.1f} MB is too large for {what} (at most {max_bytes / 1e6:g} MB)")
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise BadInput(path, f"cannot read {what} ({exc.strerror or exc.__class__.__name__})") from None
     try:
-        data = json.loads(text)
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise BadInput(path, f"{what} must be UTF-8 text (byte {exc.start} is not)") from None
+    try:
+        return json.loads(text, object_pairs_hook=_unique_keys)
     except json.JSONDecodeError as exc:
         raise BadInput(path, f"malformed JSON at line {exc.lineno} column {exc.colno}: {exc.msg}") from None
-    return parse_figure(data, str(path))
+    except ValueError as exc:           # a duplicate key, or an integer of thousands of digits
+        problem = "a number of thousands of digits" if "digits" in str(exc) else exc
+        raise BadInput(path, f"malformed JSON: {problem}") from None
+    except RecursionError:
+        raise BadInput(path, "malformed JSON: nested too deeply") from None
+
+
+def load_figure(path) -> Figure:
+    return parse_figure(read_json_file(path, "a figure"), str(path))
 
 
 def figure_to_dict(fig: Figure) -> dict:

@@ -204,7 +204,8 @@ def reconstruct(fig: Figure, library, *, top_k: int = 10, feet_on_floor: bool | 
 
 
 def _joints_dict(joints):
-    return {n: [round(float(x), 6) for x in p] for n, p in zip(JOINTS, joints)}
+    # floats as their shortest round-tripping repr: a scale of 1e-6 must not become zeros
+    return {n: [float(x) for x in p] for n, p in zip(JOINTS, joints)}
 
 
 def result_to_dict(result: Result, figure_name: str) -> dict:
@@ -214,14 +215,14 @@ def result_to_dict(result: Result, figure_name: str) -> dict:
         "root_direction": result.root_direction,
         "joints3d": _joints_dict(result.joints3d),
         "pivotal": {"posture": result.pivotal, "source": result.pivotal_source, "frame": result.pivotal_frame,
-                    "score": round(result.pivotal_score, 6), "joints3d": _joints_dict(result.pivotal_joints3d)},
-        "candidates": [{"posture": int(i), "score": round(float(s), 6)} for i, s in result.candidates],
+                    "score": float(result.pivotal_score), "joints3d": _joints_dict(result.pivotal_joints3d)},
+        "candidates": [{"posture": int(i), "score": float(s)} for i, s in result.candidates],
         "depth_signs": dict(result.depth_signs),
         "timings_ms": {k: round(v, 3) for k, v in result.timings_ms.items()},
-        "scale_px": round(result.scale, 6),
+        "scale_px": float(result.scale),
     }
     if result.floor is not None:
-        out["floor_height"] = round(result.floor, 6)
+        out["floor_height"] = float(result.floor)
     return out
 
 

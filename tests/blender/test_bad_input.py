@@ -108,3 +108,24 @@ def test_figure_size_mismatch_and_no_size(clean, tmp_path, library):
 def test_flip_and_candidates_before_reconstruct(clean):
     unchanged(clean, bpy.ops.posture.flip_depth, "reconstruct first", segment="torso")
     unchanged(clean, bpy.ops.posture.choose_candidate, "reconstruct first", index=0)
+
+
+def test_binary_figure_is_refused_with_a_message(clean, tmp_path, library):
+    ctx = clean
+    setup_scene(ctx, tmp_path, library)
+    fig = tmp_path / "photo.json"
+    fig.write_bytes(bytes(range(256)) * 4)
+    unchanged(ctx, bpy.ops.posture.import_figure, "must be UTF-8 text", filepath=str(fig))
+
+
+@pytest.mark.parametrize("where", [(1e300, -1e300), (-1e5, 4e5)])
+def test_a_marker_far_off_the_image_is_refused(clean, tmp_path, library, where):
+    """A stray marker would give a NaN armature or one scaled x400: refused, naming the joint."""
+    ctx = clean
+    setup_scene(ctx, tmp_path, library)
+    bpy.ops.posture.create_mannequin()
+    pa = h.load_package().posture_addon
+    plane = pa.scene.image_plane(ctx.scene)
+    pa.scene.set_marker_pixels(pa.scene.marker_objects(ctx.scene)["left_wrist"], np.array(where), plane)
+    ctx.view_layer.update()
+    unchanged(ctx, bpy.ops.posture.reconstruct, "left_wrist")

@@ -1,0 +1,121 @@
+"""Random bad input against the command line, counted by outcome (issue: reliability).
+
+Runs N mutated cases (figures, libraries, positions files, BVH text, options; the strategies of
+tests/test_fuzz.py) through `core.cli.main` in process and prints how many ended in each outcome:
+exit 0 with strict finite JSON, exit 2 with one line per bad input, and the failures the contract
+forbids (exit 1, a traceback, a non-finite number, a clobbered path, a message of several lines).
+
+    .venv/bin/python benchmarks/fuzz.py --cases 10000
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from hypothesis import HealthCheck, Phase, given, seed, settings, strategies as st  # noqa: E402
+
+from tests.test_fuzz import (PREVIOUS, _LIBRARY, _strict, _finite_numbers, mutated_bvh, mutated_figure,  # noqa: E402
+                             mutated_library, run_main, snapshot, valid_figure)
+
+KINDS = ("figures", "library", "positions", "bvh")
+
+
+def outcome(status, stderr, outputs, before, after, n_inputs) -> str:
+    if "Traceback" in stderr:
+        return "traceback"
+    if status not in (0, 2):
+        return f"exit {status}"
+    lines = stderr.strip().splitlines()
+    if status == 2 and not 1 <= len(lines) <= n_inputs:
+        return "exit 2, message not one line per bad input"
+    for text in outputs:
+        for line in text.splitlines():
+            try:
+                if not _finite_numbers(_strict(line)):
+                    return "non-finite output"
+            except (AssertionError, ValueError):
+                return "non-finite or invalid JSON output"
+    if status != 0 and any(after.get(k) != v for k, v in before.items()):
+        return "clobbered path"
+    return f"exit {status}"
+
+
+def case(data, *, kind, counts):
+    with tempfile.TemporaryDirectory() as d:
+        d = Path(d)
+        lib, out = d / "lib.npz", d / "out.jsonl"
+        n_inputs = 1
+        if kind == "figures":
+            _LIBRARY.save(lib)
+            figures = data.draw(st.lists(mutated_figure(), min_size=1, max_size=3))
+            paths = [d / f"fig{n}.json" for n in range(len(figures))]
+            for p, raw in zip(paths, figures):
+                p.write_bytes(raw)
+            argv = ["reconstruct", *paths, "--library", lib, "-o", out,
+                    "--top-k", data.draw(st.sampled_from(["1", "10", "32", "33", "0"]))]
+            focal = data.draw(st.sampled_from([None, "0", "3", "nan", "inf", "1e308"]))
+            argv += ["--assumed-focal", focal] if focal else []
+            argv += ["--feet-on-floor"] if data.draw(st.booleans()) else []
+            n_inputs = len(paths)
+        elif kind == "library":
+            lib.write_bytes(data.draw(mutated_library()))
+            (d / "fig.json").write_text(json.dumps(valid_figure()))
+            argv = ["reconstruct", d / "fig.json", "--library", lib, "-o", out]
+        elif kind == "positions":
+            (d / "pos.npz").write_bytes(data.draw(mutated_library()))
+            out = d / "out.npz"
+            argv = ["build-library", d / "pos.npz", "-o", out]
+        else:
+            (d / "clip.bvh").write_text(data.draw(mutated_bvh()))
+            out = d / "out.npz"
+            unit = data.draw(st.sampled_from([None, "cm", "1e-300", "0", "nan"]))
+            argv = ["build-library", d / "clip.bvh", "-o", out] + (["--unit", unit] if unit else [])
+        if out.suffix == ".jsonl":
+            out.write_text(PREVIOUS)
+        before = {k: v for k, v in snapshot(d).items() if k != out.name or out.suffix != ".jsonl"}
+        status, stdout, stderr = run_main(argv)
+        written = [stdout] + ([out.read_text()] if out.suffix == ".jsonl" and out.read_text() != PREVIOUS else [])
+        result = outcome(status, stderr, written, before, snapshot(d), n_inputs)
+        counts[(kind, result)] += 1
+        if not result.startswith("exit 0") and not result.startswith("exit 2") or result.startswith("exit 2,"):
+            print(f"  {kind}: {result}: {stderr.strip()[:200]}", file=sys.stderr)
+
+
+def _one(kind, counts):
+    def one(data):
+        case(data, kind=kind, counts=counts)
+    return one
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--cases", type=int, default=10000, help="mutations in all, spread over the kinds")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+    counts = collections.Counter()
+    t0 = time.perf_counter()
+    for n, kind in enumerate(KINDS):
+        run = seed(args.seed * len(KINDS) + n)(settings(
+            max_examples=args.cases // len(KINDS), database=None, deadline=None, phases=[Phase.generate],
+            suppress_health_check=list(HealthCheck))(given(data=st.data())(_one(kind, counts))))
+        run()
+    total = sum(counts.values())
+    print(f"{total} cases in {time.perf_counter() - t0:.0f} s (seed {args.seed})")
+    print("| input | outcome | cases |\n|---|---|---|")
+    for (kind, result), n in sorted(counts.items()):
+        print(f"| {kind} | {result} | {n} |")
+    bad = sum(n for (_, r), n in counts.items() if not (r in ("exit 0", "exit 2")))
+    print(f"forbidden outcomes: {bad}")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

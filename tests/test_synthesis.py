@@ -1,4 +1,4 @@
-"""The synthesised built-in library (core/synthesis.py)."""
+"""The synthesised built-in library (core/synthesis/)."""
 
 import hashlib
 import pathlib
@@ -11,6 +11,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from core import synthesis as S
+from core.synthesis import families
 from core.body import JOINT_INDEX as J, JOINTS, SEGMENT_NAMES, facing, mirror, normalise_facing, segment_vectors
 from core.limits import within_limits
 
@@ -170,7 +171,7 @@ def test_deterministic_across_processes():
 
 
 def test_normalise_is_core_body_normalise_facing():
-    for fn in (S.stand, S.lie_side, S.taichi_single_whip, S.kick):
+    for fn in (families.stand, families.lie_side, families.taichi_single_whip, families.kick):
         raw = fn(np.random.default_rng(3), 200)
         np.testing.assert_allclose(S.normalise(raw), normalise_facing(raw), atol=1e-12)
 
@@ -199,7 +200,7 @@ def test_any_seed_gives_a_valid_library(seed, count):
 
 
 def test_acceptable_rejects_what_the_limits_reject():
-    j = S.stand(np.random.default_rng(0), 4)
+    j = families.stand(np.random.default_rng(0), 4)
     bent_back = j.copy()   # swing the left shank forward of the thigh: a knee bent the wrong way
     knee = bent_back[:, J["left_knee"]]
     bent_back[:, J["left_ankle"]] = knee + np.array([0.0, -0.3, 0.3])

@@ -1,7 +1,10 @@
 """The synthesised built-in library (core/synthesis/)."""
 
 import hashlib
+import importlib
+import inspect
 import pathlib
+import pkgutil
 import subprocess
 import sys
 import time
@@ -174,6 +177,19 @@ def test_normalise_is_core_body_normalise_facing():
     for fn in (families.stand, families.lie_side, families.taichi_single_whip, families.kick):
         raw = fn(np.random.default_rng(3), 200)
         np.testing.assert_allclose(S.normalise(raw), normalise_facing(raw), atol=1e-12)
+
+
+def test_every_family_function_is_in_the_table():
+    """The families live in modules by kind; the table is the one list synthesize draws from,
+    so a family written in a module but left out of the table (or listed twice) is caught."""
+    defined = {}
+    for info in pkgutil.iter_modules(families.__path__):
+        module = importlib.import_module(f"{families.__name__}.{info.name}")
+        defined.update({name: fn for name, fn in vars(module).items()
+                        if inspect.isfunction(fn) and fn.__module__ == module.__name__ and not name.startswith("_")})
+    table = {name: fn for name, fn, _ in families.FAMILY_TABLE}
+    assert len(table) == len(families.FAMILY_TABLE) == len(S.FAMILIES) == 51
+    assert table == defined
 
 
 def test_counts_follow_the_request():

@@ -29,7 +29,7 @@ MAX_FIGURE_BYTES = 10_000_000
 MAX_PIXELS = 1e6            # an image side, or a coordinate without an image
 IMAGE_MARGIN = 1.0          # joints and principal point may lie this many image sizes outside it
 MAX_JOINT_SPREAD = 50.0     # a joint lies within this many torso image lengths of the pelvis
-LENGTH_RANGE = (1e-6, 1e9)  # segment_lengths in any unit, but a person's
+LENGTH_RANGE = (1e-9, 1e9)  # segment_lengths in any unit, but a person's
 
 
 @dataclass

@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import collections
 import json
+import shutil
 import sys
 import tempfile
 import time
@@ -48,7 +49,7 @@ def outcome(status, stderr, outputs, before, after, n_inputs) -> str:
     return f"exit {status}"
 
 
-def case(data, *, kind, counts):
+def case(data, *, kind, counts, keep=None):
     with tempfile.TemporaryDirectory() as d:
         d = Path(d)
         lib, out = d / "lib.npz", d / "out.jsonl"
@@ -85,13 +86,15 @@ def case(data, *, kind, counts):
         written = [stdout] + ([out.read_text()] if out.suffix == ".jsonl" and out.read_text() != PREVIOUS else [])
         result = outcome(status, stderr, written, before, snapshot(d), n_inputs)
         counts[(kind, result)] += 1
-        if not result.startswith("exit 0") and not result.startswith("exit 2") or result.startswith("exit 2,"):
-            print(f"  {kind}: {result}: {stderr.strip()[:200]}", file=sys.stderr)
+        if result not in ("exit 0", "exit 2"):
+            print(f"  {kind}: {result}: {stderr.strip()[:300]}", file=sys.stderr)
+            if keep:
+                shutil.copytree(d, Path(keep) / f"{kind}-{sum(counts.values())}")
 
 
-def _one(kind, counts):
+def _one(kind, counts, keep):
     def one(data):
-        case(data, kind=kind, counts=counts)
+        case(data, kind=kind, counts=counts, keep=keep)
     return one
 
 
@@ -99,13 +102,14 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cases", type=int, default=10000, help="mutations in all, spread over the kinds")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--keep", metavar="DIR", help="copy each forbidden case's files into DIR")
     args = parser.parse_args()
     counts = collections.Counter()
     t0 = time.perf_counter()
     for n, kind in enumerate(KINDS):
         run = seed(args.seed * len(KINDS) + n)(settings(
             max_examples=args.cases // len(KINDS), database=None, deadline=None, phases=[Phase.generate],
-            suppress_health_check=list(HealthCheck))(given(data=st.data())(_one(kind, counts))))
+            suppress_health_check=list(HealthCheck))(given(data=st.data())(_one(kind, counts, args.keep))))
         run()
     total = sum(counts.values())
     print(f"{total} cases in {time.perf_counter() - t0:.0f} s (seed {args.seed})")

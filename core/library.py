@@ -18,6 +18,7 @@ File: one .npz, loaded with allow_pickle=False, written atomically:
 from __future__ import annotations
 
 import io
+import tokenize
 import zipfile
 from pathlib import Path
 
@@ -170,7 +171,8 @@ def _read_npz(path, what: str, fields=None) -> dict:
         raise
     except ValueError as exc:
         raise BadInput(path, f"not {what}: {_npz_problem(exc)}") from None
-    except (zipfile.BadZipFile, OSError, EOFError, KeyError) as exc:
+    except (zipfile.BadZipFile, OSError, EOFError, KeyError, SyntaxError, tokenize.TokenError) as exc:
+        # a damaged member header: numpy parses it as a Python literal
         raise BadInput(path, f"not {what}: corrupt or truncated ({exc.__class__.__name__})") from None
 
 

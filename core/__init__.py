@@ -12,6 +12,7 @@ a Single Image". One module per idea of the paper:
     limits         joint-angle limits                                (Sec. 3.2.1)
     physical       the physical constraint: depths and their signs   (Sec. 3.2.1)
     environmental  the environmental constraint: feet on the floor   (Sec. 3.2.2)
+    perspective    a photo's perspective undone                      (beyond the paper)
     reconstruct    the whole pipeline and posture-result/1           (Fig. 1, CONTRACT §4)
     metrics        nRMSE, PA-MPJPE, depth-sign accuracy              (CONTRACT §7)
     evaluate       the evaluation protocol                           (Sec. 4, CONTRACT §7)

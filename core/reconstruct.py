@@ -1,9 +1,17 @@
 """The whole reconstruction (paper Fig. 1) and its result, posture-result/1 (CONTRACT §4).
 
-figure -> angles and visibility -> pivotal posture retrieval (Sec. 3.1) ->
-pivotal posture turned to the root direction and given the figure's segment
-lengths -> physical constraint (Sec. 3.2.1) -> optional environmental
-constraint (Sec. 3.2.2).
+reconstruct() runs the figure's steps, one function each:
+
+    figure -> image angles and visibility (figure_angles)
+      -> retrieve_candidates       the posture tables' best (Sec. 3.1)
+      -> pivotal_posture           re-ranked by their 2D fit (beyond the paper, core.rerank): the
+                                   pivotal posture and the references that weigh on depths
+      -> undo_perspective          the photo's perspective undone (beyond the paper, core.perspective)
+      -> physical_constraint       segment depths from length ratios and their signs (Sec. 3.2.1)
+      -> environmental_constraint  optional: feet on the floor (Sec. 3.2.2)
+
+resolve() solves a reconstruction again, from its Solve, with the artist's changes: a depth flip or
+another candidate as the pivotal posture (what each keeps: resolve's docstring).
 """
 
 from __future__ import annotations
@@ -13,13 +21,13 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from . import environmental, perspective
 from .body import (JOINT_INDEX as J, JOINTS, SEGMENT_CHILD, SEGMENT_NAMES, SEGMENT_PARENT, image_angle,
-                   pixels_to_plane, rebuild, view_angle, view_rotation)
-from .environmental import distance_from_level_feet, feet_on_floor as apply_feet_on_floor, orthographic_points
+                   pixels_to_plane, rebuild, segment_vectors, view_angle, view_rotation)
 from .errors import BadInput
 from .figure import Figure
-from .physical import PhysicalOptions, reconstruct_physical
-from .rerank import RerankOptions, refit_scale, rerank
+from .physical import PhysicalOptions, PhysicalResult, reconstruct_physical
+from .rerank import Fit, RerankOptions, lead, refit_scale, rerank
 from .retrieval import RetrievalOptions, retrieve, scores, shortlist
 
 RESULT_FORMAT = "posture-result/1"
@@ -54,6 +62,18 @@ class Options:
 METHODS = ("posture", "paper")
 
 
+@dataclass(frozen=True)
+class Solve:
+    """What a reconstruction was solved with, as plain numbers (a caller such as the add-on keeps
+    them) so that resolve() can solve the same problem again. The references' fits, weights and
+    the scale are recomputed from the figure: they follow from these."""
+    root_direction: int
+    proportions: int            # library posture whose proportions fill the segments the figure does not measure
+    references: tuple           # library postures kept as depth references, best fit first (() without re-ranking)
+    pivotal: int
+    depth_signs: dict           # the forced signs, segment -> +1/-1
+
+
 @dataclass
 class Result:
     joints3d: np.ndarray            # (14, 3) camera frame, pelvis at the origin
@@ -70,6 +90,30 @@ class Result:
     timings_ms: dict
     floor: float | None = None      # floor height when feet were put on the floor
     flat: list = field(default_factory=list)
+    solve: Solve | None = None      # to solve it again (resolve)
+    changed: list = field(default_factory=list)   # segments the forced signs moved besides the forced ones
+
+
+@dataclass
+class Pivot:
+    """The pivotal step's outcome, which the later steps solve against."""
+    root_direction: int
+    ranked: list                    # the candidates listed, best first
+    proportions: int                # see Solve
+    lengths: np.ndarray             # (9,) the person's segment lengths l_j
+    girdle_scale: float
+    pivotal: int
+    joints: np.ndarray              # (14, 3) the pivotal posture in the camera frame, the figure's lengths
+    fit: Fit | None = None          # the references (pivotal first) and their weights; None: the pivotal alone
+    scale: float | None = None      # s from the fits; None: from the torso's beta_1 (Eq. 3)
+
+    @property
+    def references(self):
+        return None if self.fit is None else self.fit.joints
+
+    @property
+    def weights(self):
+        return None if self.fit is None else self.fit.weights
 
 
 def figure_angles(fig: Figure):
@@ -94,27 +138,202 @@ def segment_lengths_for(fig: Figure, library_lengths: np.ndarray):
     return np.where(given, g, c * ref), c
 
 
-def _camera(fig: Figure, options: Options):
-    """The camera whose perspective is undone, and in how many passes: the figure's own, else a
-    typical photo's (beyond the paper: a photo is a perspective image, and a moderate
-    perspective assumed and undone beats none). Starting from the references' depths, further
-    passes gain nothing measurable."""
-    if fig.camera and options.use_camera:
-        return fig.camera, 2
-    if options.assumed_focal and fig.width and fig.height:
-        return {"focal_px": options.assumed_focal * max(fig.width, fig.height),
-                "principal_point": [fig.width / 2, fig.height / 2]}, 1
-    return None, 0
+# ---------------------------------------------------------------- the steps of Fig. 1
 
+def retrieve_candidates(fig: Figure, library, alpha, voting, top_k: int, options: Options):
+    """Pivotal posture retrieval (Sec. 3.1): the root direction and the tables' best postures, best
+    first (with re-ranking, a long shortlist: the fit orders it)."""
+    if options.rerank is None:
+        found = retrieve(library, alpha, voting, fig.root_direction, top_k, options.retrieval)
+        return found.root_direction, found.postures
+    k = fig.root_direction if fig.root_direction != "auto" else \
+        retrieve(library, alpha, voting, "auto", 1, options.retrieval).root_direction
+    return k, shortlist(library, alpha, voting, k, options.rerank.pool, options.retrieval)
+
+
+def pivotal_posture(fig: Figure, library, plane, k: int, pool, top_k: int, options: Options) -> Pivot:
+    """The pivotal posture: the tables' best, or (re-ranking) the best 2D fit among the shortlist,
+    with the best fits kept as weighted references."""
+    lengths, girdle_scale = segment_lengths_for(fig, library.segment_lengths[pool[0]])
+    if options.rerank is None:
+        return _table_pivot(library, k, pool[:top_k].tolist(), int(pool[0]), lengths, girdle_scale, int(pool[0]))
+    fit = rerank(library, pool, plane, fig.visible, k, lengths, girdle_scale, options.rerank)
+    return _fitted_pivot(k, fit.postures[:top_k].tolist(), int(pool[0]), lengths, girdle_scale, fit, options)
+
+
+def undo_perspective(fig: Figure, plane, pivot: Pivot, feet: bool, options: Options):
+    """The image points a scaled orthographic camera would see, and the scale s (None: from the
+    torso): a camera's perspective undone, else that of two feet on one floor (core.perspective).
+    Also the physical constraint solved there without forced signs, where the undoing solved it
+    (else None)."""
+    def solve(points, scale):
+        return physical_constraint(fig, points, scale, pivot, {}, options)
+
+    def refit(points):
+        return None if pivot.fit is None else refit_scale(pivot.fit, points, fig.visible, options.rerank.fit_on)
+
+    points, scale, solved = plane, pivot.scale, None
+    camera, passes = perspective.camera(fig, options.use_camera, options.assumed_focal)
+    if camera:
+        if pivot.fit is not None:     # start from the references' depths and scale (weighted means)
+            w = pivot.fit.weights
+            depths, s = np.tensordot(w, pivot.fit.joints, 1), float(np.dot(w, pivot.fit.scale))
+        else:
+            solved = solve(plane, scale)
+            depths, s = solved.joints, solved.scale
+        points, scale, solved = perspective.undo_camera(plane, camera, passes, depths, s, solve, refit)
+    if feet and options.feet_perspective and not (fig.camera and options.use_camera):
+        solved = solve(points, scale) if solved is None else solved
+        points, scale, solved = perspective.undo_level_feet(plane, solved, pivot.scale, solve) or \
+            (points, scale, solved)
+    return points, scale, solved
+
+
+def physical_constraint(fig: Figure, points, scale, pivot: Pivot, depth_signs: dict,
+                        options: Options) -> PhysicalResult:
+    """The physical constraint (Sec. 3.2.1): each segment's depth from its image length, its sign by
+    the joint limits and the references (core.physical); depth_signs forces signs."""
+    return reconstruct_physical(points, fig.visible, pivot.lengths, pivot.joints,
+                                replace(options.physical, depth_signs=dict(depth_signs)), scale=scale,
+                                references=pivot.references, weights=pivot.weights)
+
+
+def environmental_constraint(joints, floor: str):
+    """The environmental constraint (Sec. 3.2.2): feet on the floor. Returns (joints, floor height)."""
+    return environmental.feet_on_floor(joints, floor)
+
+
+# ---------------------------------------------------------------- reconstruct, and solve again
 
 def reconstruct(fig: Figure, library, *, top_k: int = 10, feet_on_floor: bool | None = None,
                 candidate: int | None = None, depth_signs: dict | None = None,
                 options: Options = Options()) -> Result:
     """Reconstruct one figure against a posture library.
 
-    candidate: a library posture to use as the pivotal posture instead of the best one.
-    depth_signs: {segment: +1 or -1} forcing those segments' depth signs.
+    candidate: a library posture to make the pivotal posture instead of the best one, as
+    resolve(candidate=) does. depth_signs: {segment: +1 or -1} forcing those segments' depth signs;
+    Result.changed then names the other segments that differ from the solve without them.
     """
+    _check(library, candidate, depth_signs)
+    t0 = time.perf_counter()
+    plane, alpha, voting = figure_angles(fig)
+    k, pool = retrieve_candidates(fig, library, alpha, voting, top_k, options)
+    t_tables = time.perf_counter()
+    pivot = pivotal_posture(fig, library, plane, k, pool, top_k, options)
+    solve = Solve(k, pivot.proportions, () if pivot.fit is None else tuple(pivot.fit.postures.tolist()),
+                  pivot.pivotal if candidate is None else int(candidate), dict(depth_signs or {}))
+    if candidate is not None:
+        pivot = _choose(pivot, int(candidate), fig, library, plane, options)
+    t1 = time.perf_counter()
+    feet = fig.feet_on_floor if feet_on_floor is None else feet_on_floor
+    solved = _Solved(fig, plane, pivot, feet, options)
+    joints, floor = solved.final(solve.depth_signs)
+    changed = solved.changed(solve.depth_signs, {}, set(solve.depth_signs))
+    t2 = time.perf_counter()
+    return _result(fig, library, alpha, voting, pivot, solve, solved.physical(solve.depth_signs), joints, floor,
+                   changed, {"retrieve": (t1 - t0) * 1e3, "reconstruct": (t2 - t1) * 1e3,
+                             "tables": (t_tables - t0) * 1e3}, options)
+
+
+def resolve(fig: Figure, library, solve: Solve, *, flip: str | None = None, candidate: int | None = None,
+            top_k: int = 10, feet_on_floor: bool | None = None, options: Options = Options()) -> Result:
+    """Solve a reconstruction again (its Result.solve) with a segment's depth flipped, or another
+    candidate as the pivotal posture. Without either it repeats the reconstruction.
+
+    Both keep the root direction, the segment lengths and the reference postures (the re-ranking's
+    kept fits, refitted to the figure: the same fits where the markers did not move).
+
+    flip: the segment's depth sign is reversed, within the same solve: it also keeps the pivotal
+    posture, the references' weights, the scale s, the image points with the perspective undone (as
+    without forced signs) and every other forced sign. The segment keeps its image direction and
+    lean, mirrored in depth. The segments whose joint limits are checked at a joint it moved (the
+    lower limb below a flipped upper limb; every limb below the torso) are chosen again under those
+    limits, and those that come out different, with any leg the feet-on-floor step then moved, are
+    named in Result.changed. Every other segment is exactly as before, and flipping the same
+    segment again restores the first solve (a sign forced back to the one the solve chooses by
+    itself is no longer forced).
+
+    candidate: that posture becomes the pivotal posture (the hidden segments' directions, the
+    girdle, beta_1) and takes the most weight among the same references: it and the best fit swap
+    weights, every other weight is kept (a posture outside the references first takes the place of
+    the least-weighted one). The forced signs are kept; the scale and the perspective follow from
+    the new weights. Choosing the best fit is the reconstruction itself: it changes nothing.
+    """
+    _check(library, candidate, solve.depth_signs)
+    if not all(0 <= p < len(library) for p in (solve.proportions, solve.pivotal, *solve.references)):
+        raise BadInput("reconstruction", "the library changed since it was made: reconstruct again")
+    if flip is not None and flip not in SEGMENT_NAMES:
+        raise BadInput("depth flip", f"unknown segment {flip!r}")
+    t0 = time.perf_counter()
+    plane, alpha, voting = figure_angles(fig)
+    k = solve.root_direction
+    lengths, girdle_scale = segment_lengths_for(fig, library.segment_lengths[solve.proportions])
+    if options.rerank is None or not solve.references:
+        pivot = _table_pivot(library, k, [solve.pivotal], solve.proportions, lengths, girdle_scale, solve.pivotal)
+    else:
+        rr = replace(options.rerank, keep=len(solve.references))
+        fit = rerank(library, np.array(solve.references), plane, fig.visible, k, lengths, girdle_scale, rr)
+        pivot = _fitted_pivot(k, fit.postures[:top_k].tolist(), solve.proportions, lengths, girdle_scale, fit,
+                              options)
+        solve = replace(solve, references=tuple(fit.postures.tolist()))
+    pivotal = solve.pivotal if candidate is None else int(candidate)
+    if pivotal != pivot.pivotal:
+        pivot = _choose(pivot, pivotal, fig, library, plane, options)
+    t1 = time.perf_counter()
+    feet = fig.feet_on_floor if feet_on_floor is None else feet_on_floor
+    solved = _Solved(fig, plane, pivot, feet, options)
+    before, forced, changed = solve.depth_signs, solve.depth_signs, []
+    if flip is not None:
+        sign = solved.physical(before).depth_signs[flip]
+        if sign == 0:
+            raise BadInput("depth flip", f"the {flip.replace('_', ' ')} lies flat in the image plane: "
+                                         "there is no depth to flip")
+        forced = {n: s for n, s in before.items() if n != flip}
+        if solved.physical(forced).depth_signs[flip] != -sign:
+            forced[flip] = -sign
+        changed = solved.changed(forced, before, {flip})
+    joints, floor = solved.final(forced)
+    t2 = time.perf_counter()
+    return _result(fig, library, alpha, voting, pivot, replace(solve, pivotal=pivotal, depth_signs=forced),
+                   solved.physical(forced), joints, floor, changed,
+                   {"retrieve": (t1 - t0) * 1e3, "reconstruct": (t2 - t1) * 1e3}, options)
+
+
+class _Solved:
+    """The steps after the pivotal one, for any forced signs, each set solved once: the perspective
+    is undone once (without forced signs) and every set is solved at those points and scale."""
+
+    def __init__(self, fig, plane, pivot, feet, options):
+        self.fig, self.pivot, self.feet, self.options = fig, pivot, feet, options
+        self.points, self.scale, free = undo_perspective(fig, plane, pivot, feet, options)
+        self._physical = {} if free is None else {(): free}
+        self._final = {}
+
+    def physical(self, signs: dict) -> PhysicalResult:
+        key = tuple(sorted(signs.items()))
+        if key not in self._physical:
+            self._physical[key] = physical_constraint(self.fig, self.points, self.scale, self.pivot, signs,
+                                                      self.options)
+        return self._physical[key]
+
+    def final(self, signs: dict):
+        """The posture with those signs forced, after the environmental constraint: (joints, floor)."""
+        key = tuple(sorted(signs.items()))
+        if key not in self._final:
+            joints = self.physical(signs).joints
+            self._final[key] = environmental_constraint(joints, self.options.floor) if self.feet else (joints, None)
+        return self._final[key]
+
+    def changed(self, signs: dict, before: dict, named: set) -> list:
+        """The segments not in `named` whose direction differs between the two sets of forced signs."""
+        if signs == before:
+            return []
+        now, then = (segment_vectors(self.final(s)[0]) for s in (signs, before))
+        return [n for n, a, b in zip(SEGMENT_NAMES, now, then)
+                if n not in named and not np.allclose(a, b, rtol=0.0, atol=1e-9)]
+
+
+def _check(library, candidate, depth_signs):
     if len(library) == 0:
         raise BadInput("library", "the library holds no postures")
     unknown = set(depth_signs or {}) - set(SEGMENT_NAMES)
@@ -122,85 +341,49 @@ def reconstruct(fig: Figure, library, *, top_k: int = 10, feet_on_floor: bool | 
         raise BadInput("depth_signs", f"unknown segment {sorted(unknown)[0]!r}")
     if candidate is not None and not 0 <= candidate < len(library):
         raise BadInput("candidate", f"posture {candidate} is not in the library of {len(library)}")
-    t0 = time.perf_counter()
-    plane, alpha, voting = figure_angles(fig)
-    rr = options.rerank
-    if rr is None:
-        found = retrieve(library, alpha, voting, fig.root_direction, top_k, options.retrieval)
-        k, pool = found.root_direction, found.postures
+
+
+def _table_pivot(library, k, ranked, proportions, lengths, girdle_scale, pivotal) -> Pivot:
+    """Without re-ranking: the pivotal posture turned to the root direction, alone."""
+    joints = rebuild(library.joints[pivotal], library.unit_vectors[pivotal].astype(np.float64), lengths,
+                     girdle_scale) @ view_rotation(view_angle(k)).T
+    return Pivot(k, ranked, proportions, lengths, girdle_scale, int(pivotal), joints)
+
+
+def _fitted_pivot(k, ranked, proportions, lengths, girdle_scale, fit: Fit, options: Options) -> Pivot:
+    scale = float(np.dot(fit.weights, fit.scale)) if options.rerank.scale == "fit" else None
+    return Pivot(k, ranked, proportions, lengths, girdle_scale, int(fit.postures[0]), fit.joints[0], fit, scale)
+
+
+def _choose(pivot: Pivot, candidate: int, fig, library, plane, options: Options) -> Pivot:
+    """The artist's candidate as the pivotal posture: with re-ranking it leads the same references
+    (core.rerank.lead)."""
+    if pivot.fit is None:
+        return _table_pivot(library, pivot.root_direction, pivot.ranked, pivot.proportions, pivot.lengths,
+                            pivot.girdle_scale, candidate)
+    rows = np.flatnonzero(pivot.fit.postures == candidate)
+    if rows.size:
+        fit = lead(pivot.fit, int(rows[0]))
     else:
-        # the fit orders the candidates: the table only has to shortlist them
-        k = fig.root_direction if fig.root_direction != "auto" else \
-            retrieve(library, alpha, voting, "auto", 1, options.retrieval).root_direction
-        pool = shortlist(library, alpha, voting, k, rr.pool, options.retrieval)
-    t_tables = time.perf_counter()
-    lengths, girdle_scale = segment_lengths_for(fig, library.segment_lengths[pool[0]])
+        own = rerank(library, np.array([candidate]), plane, fig.visible, pivot.root_direction, pivot.lengths,
+                     pivot.girdle_scale, options.rerank)
+        fit = lead(pivot.fit, len(pivot.fit.postures) - 1, own)
+    return _fitted_pivot(pivot.root_direction, pivot.ranked, pivot.proportions, pivot.lengths, pivot.girdle_scale,
+                         fit, options)
 
-    scale = references = weights = None
-    if rr is None:
-        ranked = pool[:top_k].tolist()
-        pivotal = ranked[0] if candidate is None else int(candidate)
-        piv = rebuild(library.joints[pivotal], library.unit_vectors[pivotal].astype(np.float64),
-                      lengths, girdle_scale) @ view_rotation(view_angle(k)).T
-    else:
-        fit = rerank(library, pool, plane, fig.visible, k, lengths, girdle_scale, rr)
-        ranked = fit.postures.tolist()[:top_k]
-        references, weights = fit.joints, fit.weights
-        scale = float(np.dot(fit.weights, fit.scale))
-        if candidate is not None:
-            # the artist's choice, fitted on its own, is the only reference: its depths are wanted
-            fit = rerank(library, np.array([candidate]), plane, fig.visible, k, lengths, girdle_scale, rr)
-            references, weights, scale = fit.joints, np.ones(1), float(fit.scale[0])
-        pivotal, piv = int(fit.postures[0]), fit.joints[0]
-        if rr.scale != "fit":
-            scale = None
-    t1 = time.perf_counter()
 
-    physical = replace(options.physical, depth_signs=dict(depth_signs or {}))
-
-    def rebuild_from(points, scale=scale):
-        return reconstruct_physical(points, fig.visible, lengths, piv, physical, scale=scale,
-                                    references=references, weights=weights)
-
-    feet = fig.feet_on_floor if feet_on_floor is None else feet_on_floor
-    camera, passes = _camera(fig, options)
-    if camera and rr is not None:
-        # the depths and scale to undo the perspective by, first: the references' (weighted means)
-        depths, s = np.tensordot(fit.weights, fit.joints, 1), float(np.dot(fit.weights, fit.scale))
-    else:
-        phys = rebuild_from(plane)
-        depths, s = phys.joints, phys.scale
-    if camera:
-        # the pelvis is f / s away: undo the perspective about the principal point
-        centre = None if camera.get("principal_point") is None else \
-            pixels_to_plane(np.array(camera["principal_point"]))
-        for _ in range(passes):
-            points = orthographic_points(plane, depths, camera["focal_px"] / s, centre)
-            phys = rebuild_from(points, refit_scale(fit, points, fig.visible, rr.fit_on) if rr else None)
-            depths, s = phys.joints, phys.scale
-    if feet and options.feet_perspective and not (fig.camera and options.use_camera):
-        # both feet on one floor calibrate the perspective (what an assumed camera left): undo it
-        # and reconstruct again
-        for _ in range(2):
-            distance = distance_from_level_feet(plane, phys.joints)
-            if distance is None:
-                break
-            phys = rebuild_from(orthographic_points(plane, phys.joints, distance))
-    joints, floor = phys.joints, None
-    if feet:
-        joints, floor = apply_feet_on_floor(joints, options.floor)
-    t2 = time.perf_counter()
-
-    shown = np.array(ranked + [pivotal])
-    table_score = dict(zip(shown.tolist(), scores(library.codes[:, :, shown], library.bins, alpha, voting, k,
-                                                  options.retrieval).tolist()))
+def _result(fig, library, alpha, voting, pivot: Pivot, solve: Solve, phys: PhysicalResult, joints, floor,
+            changed, timings, options) -> Result:
+    shown = np.array(pivot.ranked + [pivot.pivotal])
+    table_score = dict(zip(shown.tolist(), scores(library.codes[:, :, shown], library.bins, alpha, voting,
+                                                  pivot.root_direction, options.retrieval).tolist()))
+    p = pivot.pivotal
     return Result(
-        joints3d=joints, root_direction=k, pivotal=pivotal, pivotal_score=table_score[pivotal],
-        pivotal_source=library.source(pivotal), pivotal_frame=int(library.frame[pivotal]),
-        pivotal_joints3d=piv, candidates=[(i, table_score[i]) for i in ranked],
-        depth_signs=phys.depth_signs, scale=phys.scale, pelvis_px=fig.points[J["pelvis"]].copy(),
-        timings_ms={"retrieve": (t1 - t0) * 1e3, "reconstruct": (t2 - t1) * 1e3, "tables": (t_tables - t0) * 1e3},
-        floor=floor, flat=phys.flat)
+        joints3d=joints, root_direction=pivot.root_direction, pivotal=p, pivotal_score=table_score[p],
+        pivotal_source=library.source(p), pivotal_frame=int(library.frame[p]), pivotal_joints3d=pivot.joints,
+        candidates=[(i, table_score[i]) for i in pivot.ranked], depth_signs=phys.depth_signs, scale=phys.scale,
+        pelvis_px=fig.points[J["pelvis"]].copy(), timings_ms=timings, floor=floor, flat=phys.flat,
+        solve=solve, changed=changed)
 
 
 def _joints_dict(joints):

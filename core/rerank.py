@@ -180,3 +180,16 @@ def refit_scale(fit: Fit, points: np.ndarray, visible: np.ndarray, on: str = "se
     # fit.joints are already in their camera frames: no further turn
     _, scale = _fit(_moments(q, f, shift), np.zeros((1, 1)))
     return float(np.dot(fit.weights, scale[0]))
+
+
+def lead(fit: Fit, row: int, own: Fit | None = None) -> Fit:
+    """The same references with `row` leading: it and the best fit swap places, so it is the pivotal
+    posture and takes the best's weight; every other weight is kept. own: the fit of a posture
+    outside the references, which first takes the place of the least-weighted one (row = the last)."""
+    rows = [fit.postures, fit.theta, fit.scale, fit.residual, fit.joints]
+    if own is not None:
+        rows = [np.concatenate([a[:row], b[:1], a[row + 1:]])
+                for a, b in zip(rows, (own.postures, own.theta, own.scale, own.residual, own.joints))]
+    order = np.arange(len(fit.postures))
+    order[[0, row]] = row, 0
+    return Fit(*(a[order] for a in rows), fit.weights)

@@ -173,7 +173,7 @@ def test_mean_floor_moves_both_legs_half_way():
 
 
 def test_level_feet_reveal_the_camera_distance():
-    from core.environmental import distance_from_level_feet, orthographic_points
+    from core.perspective import distance_from_level_feet, orthographic_points
     truth = random_postures(1, seed=8)[0]
     for side in ("left", "right"):                       # both feet on one floor, one foot forward
         truth[J[f"{side}_ankle"], 1] = -0.9

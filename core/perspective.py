@@ -1,0 +1,101 @@
+"""The photo's perspective, undone (beyond the paper).
+
+The paper's camera is scaled orthographic (Sec. 3.2.1). A photo is a
+perspective image: a joint at depth z in front of the pelvis (camera frame, z
+toward the camera) is seen D / (D - z) times larger than one at the pelvis's
+depth, D being the camera's distance from the pelvis. Given depths, that is
+undone by shrinking each image point about the principal point; the depths
+come from the physical constraint, so the undoing alternates with it
+(undo_camera). D comes from the camera's focal length (D = f / s for the
+scale s at the pelvis), or, without a camera, from both feet standing on one
+floor (distance_from_level_feet).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .body import JOINT_INDEX as J, pixels_to_plane
+
+_EPS = 1e-9
+FLOOR_PASSES = 2      # level feet: the second pass's distance is within noise of the first's
+
+
+def camera(fig, use_camera: bool, assumed_focal: float | None):
+    """The camera whose perspective is undone, and in how many passes: the figure's own, else a
+    typical photo's (a photo is a perspective image, and a moderate perspective assumed and
+    undone beats none). Starting from the references' depths, further passes gain nothing
+    measurable."""
+    if fig.camera and use_camera:
+        return fig.camera, 2
+    if assumed_focal and fig.width and fig.height:
+        return {"focal_px": assumed_focal * max(fig.width, fig.height),
+                "principal_point": [fig.width / 2, fig.height / 2]}, 1
+    return None, 0
+
+
+def orthographic_points(points: np.ndarray, joints: np.ndarray, distance: float, centre=None) -> np.ndarray:
+    """Image-plane points as a scaled orthographic camera would see them: the perspective of a camera
+    `distance` from the pelvis undone about `centre` (the principal point; by default the pelvis,
+    where a camera aimed at the person looks)."""
+    pelvis = points[J["pelvis"]]
+    centre = pelvis if centre is None else np.asarray(centre, dtype=np.float64)
+    # a joint at depth z is seen D / (D - z) times larger than at the pelvis's depth
+    shrink = ((distance - joints[:, 2]) / distance)[:, None]
+    return centre + (points - centre) * shrink
+
+
+def undo_camera(plane, cam, passes, depths, scale, solve, refit):
+    """Undo a camera's perspective in `passes` rounds, starting from `depths` (14, 3) at scale s:
+    each round shrinks the image about the principal point, refits the scale (refit(points)) and
+    solves the posture again (solve(points, scale) -> core.physical.PhysicalResult), whose
+    depths the next round uses. Returns the last round's (points, scale, solved)."""
+    centre = None if cam.get("principal_point") is None else pixels_to_plane(np.array(cam["principal_point"]))
+    for _ in range(passes):
+        points = orthographic_points(plane, depths, cam["focal_px"] / scale, centre)
+        s = refit(points)
+        solved = solve(points, s)
+        depths, scale = solved.joints, solved.scale
+    return points, s, solved
+
+
+def undo_level_feet(plane, solved, scale, solve):
+    """Both feet on one floor calibrate the perspective (what no camera, or an assumed one, left):
+    undo it about the pelvis and solve again, FLOOR_PASSES times. Returns (points, scale, solved),
+    or None where the feet do not tell the distance."""
+    out = None
+    for _ in range(FLOOR_PASSES):
+        distance = distance_from_level_feet(plane, solved.joints)
+        if distance is None:
+            break
+        points = orthographic_points(plane, solved.joints, distance)
+        solved = solve(points, scale)
+        out = points, scale, solved
+    return out
+
+
+def distance_from_level_feet(points: np.ndarray, joints: np.ndarray, min_ratio: float = 1.5,
+                             max_ratio: float = 40.0) -> float | None:
+    """The camera distance D implied by two ankles on one floor, or None where the figure does not tell.
+
+    A level camera aimed at the pelvis sees a joint at height y and depth z at
+    image height Y = s D y / (D - z) from the pelvis (perspective; s is the
+    scale at the pelvis's depth). Both ankles at one height y means
+    Y_a (D - z_a) = Y_b (D - z_b), so D = (Y_a z_a - Y_b z_b) / (Y_a - Y_b),
+    with the depths z from an orthographic reconstruction. The nearer foot
+    looks lower: that is the paper's Table 3 problem, and here its cure.
+    D is kept only between min_ratio and max_ratio body heights (the stature
+    estimated from the segments), and only where the feet differ in depth.
+    """
+    a, b = J["left_ankle"], J["right_ankle"]
+    y_a, y_b = points[a, 1] - points[J["pelvis"], 1], points[b, 1] - points[J["pelvis"], 1]
+    z_a, z_b = joints[a, 2], joints[b, 2]
+    stature = np.linalg.norm(joints[J["neck"]] - joints[J["pelvis"]]) + \
+        np.linalg.norm(joints[J["left_knee"]] - joints[J["left_hip"]]) + \
+        np.linalg.norm(joints[J["left_ankle"]] - joints[J["left_knee"]])
+    if abs(y_a - y_b) < _EPS or abs(z_a - z_b) < 0.05 * stature:
+        return None
+    d = (y_a * z_a - y_b * z_b) / (y_a - y_b)
+    if not (min_ratio * stature <= d <= max_ratio * stature) or d <= max(joints[:, 2]) + 0.1 * stature:
+        return None
+    return float(d)

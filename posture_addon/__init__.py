@@ -5,7 +5,7 @@
     rigs         bone-mapping presets, the mapping table, the mannequin
     pose         bone orientations from core's joints3d; placing the armature
     library      the posture library inside Blender (built-in, BVH, file, Actions), cached
-    reconstruction  the Reconstruct step (shared by operators and the benchmark)
+    reconstruction  Reconstruct and solving it again (flip, candidate); the target armature rule
     feet, keying helpers of steps 8 and 9
     operators/   one module per step;  ui  the sidebar tab;  draw  the overlay
 """

@@ -48,12 +48,11 @@ def bench_reconstruct(library=None, n_postures=20000, repeats=20, figure_posture
     bpy.ops.posture.create_mannequin()
     bpy.ops.posture.reconstruct()            # warm-up (first call compiles numpy paths, builds caches)
     times, core_ms = [], []
-    from . import reconstruction
     for _ in range(repeats):
         t0 = time.perf_counter()
         bpy.ops.posture.reconstruct()
         times.append((time.perf_counter() - t0) * 1e3)
-        core_ms.append(sum(reconstruction.last(context)["result"].timings_ms.values()))
+        core_ms.append(context.scene.posture.result.core_ms)
     lib_mod.clear_cache()
     return {"postures": len(lib), "repeats": repeats, "joints": len(JOINTS),
             "ms_min": min(times), "ms_median": statistics.median(times), "ms_max": max(times),

@@ -1,17 +1,18 @@
 """Settings, on the data they belong to (Rigify's habit).
 
-Scene.posture          the reference photo, its camera, the root direction, the library source
+Scene.posture          the reference photo, its camera, the root direction, the library source,
+                       and (.result) the scene's last reconstruction: saved and undone with it
 Object.posture         per object: what a Posture helper object is (marker, image, IK helper)
                        and, on armatures, the bone mapping and how the torso is shared
-WindowManager.posture  transient state: library size, the retrieval's candidates, the
-                       depth signs of the last reconstruction (not saved, not undone)
+WindowManager.posture  session state, not of any file: the size of the library in memory, and
+                       whether markers are being placed
 """
 
 import bpy
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty,
                        FloatVectorProperty, IntProperty, PointerProperty, StringProperty)
 
-from ..core.body import ROOT_DIRECTION_NAMES, SEGMENT_NAMES
+from ..core.body import ROOT_DIRECTION_NAMES
 
 # What the camera sees, in words an artist reads at a glance (CONTRACT §2).
 ROOT_DIRECTION_HELP = {
@@ -69,6 +70,29 @@ class POSTURE_PG_candidate(bpy.types.PropertyGroup):
 class POSTURE_PG_depth_sign(bpy.types.PropertyGroup):
     # `name` holds the segment name
     sign: IntProperty(name="Sign", description="+1: the child joint is nearer the camera; -1: farther; 0: flat")
+
+
+class POSTURE_PG_reference(bpy.types.PropertyGroup):
+    posture: IntProperty(name="Posture")
+
+
+class POSTURE_PG_result(bpy.types.PropertyGroup):
+    """The scene's last reconstruction: the armature it posed, what core needs to solve it again
+    (core.reconstruct.Solve: the fits, weights and scale follow from these and the markers), and
+    what the panel lists."""
+    armature: PointerProperty(name="Posed Armature", type=bpy.types.Object, poll=_is_armature)
+    root_direction: IntProperty(name="Root Direction", default=0, description="0: no reconstruction yet")
+    proportions: IntProperty(name="Proportions", description="Library posture whose proportions fill unmeasured segments")
+    references: CollectionProperty(type=POSTURE_PG_reference)
+    pivotal: IntProperty(name="Pivotal Posture")
+    forced: CollectionProperty(type=POSTURE_PG_depth_sign)      # the flips: forced depth signs
+    library_size: IntProperty(name="Library Size", description="The library the postures are numbers of")
+    library_label: StringProperty(name="Library")
+    candidates: CollectionProperty(type=POSTURE_PG_candidate)  # the list the artist chooses from
+    candidate_index: IntProperty(name="Candidate", default=0)
+    depth_signs: CollectionProperty(type=POSTURE_PG_depth_sign)  # of the pose shown
+    info: StringProperty(name="Result")
+    core_ms: FloatProperty(name="Core Time (ms)", description="Retrieval and reconstruction, last solve")
 
 
 class POSTURE_PG_object(bpy.types.PropertyGroup):
@@ -134,21 +158,17 @@ class POSTURE_PG_scene(bpy.types.PropertyGroup):
     library_step: IntProperty(name="Step", default=1, min=1, description="Use every N-th frame")
     library_unit: StringProperty(name="Unit", default="",
                                  description="BVH unit (m, cm, mm, in, or metres per unit); empty: guess")
+    result: PointerProperty(type=POSTURE_PG_result)
 
 
 class POSTURE_PG_window(bpy.types.PropertyGroup):
     library_count: IntProperty(name="Postures", default=-1)
     library_label: StringProperty(name="Library")
-    candidates: CollectionProperty(type=POSTURE_PG_candidate)
-    candidate_index: IntProperty(name="Candidate", default=0)
-    depth_signs: CollectionProperty(type=POSTURE_PG_depth_sign)
-    result_armature: StringProperty(name="Posed Armature")
-    result_info: StringProperty(name="Result")
     placing: BoolProperty(name="Placing Markers", default=False)
 
 
 classes = (POSTURE_PG_path, POSTURE_PG_segment_bones, POSTURE_PG_candidate, POSTURE_PG_depth_sign,
-           POSTURE_PG_object, POSTURE_PG_scene, POSTURE_PG_window)
+           POSTURE_PG_reference, POSTURE_PG_result, POSTURE_PG_object, POSTURE_PG_scene, POSTURE_PG_window)
 
 
 def register_properties():
@@ -162,5 +182,3 @@ def unregister_properties():
     del bpy.types.Object.posture
     del bpy.types.Scene.posture
 
-
-SEGMENTS = SEGMENT_NAMES

@@ -1,7 +1,10 @@
-"""Reconstruct: gather from the scene, call core, write the pose back.
+"""Reconstruct, and solve it again: gather from the scene, call core, write the pose back.
 
 gather() only reads and validates (BadInput for anything wrong), so an operator
 that fails leaves the scene as it was; write() cannot fail on gathered input.
+The last reconstruction lives on the scene (Scene.posture.result): a depth flip
+or another candidate re-solves it there (core.reconstruct.resolve), so nothing
+carries over to another file.
 """
 
 from __future__ import annotations
@@ -12,14 +15,11 @@ import numpy as np
 
 from ..core.body import SEGMENT_NAMES
 from ..core.errors import BadInput
-from ..core.reconstruct import Options, reconstruct
+from ..core.reconstruct import Options, Solve, reconstruct, resolve
 from . import library as library_mod
 from .pose import apply_pose, camera_to_armature, place_armature
 from .rigs import Mapping, resolve_mapping, rest_joints, rest_segment_lengths
 from .scene import ImagePlane, figure_from_scene, image_plane
-
-# per scene: the last reconstruction, for alternatives and depth flips
-_LAST: dict = {}
 
 # The reference camera is orthographic and the rig must land on the markers it shows, so no
 # photo perspective is assumed here (core's default for figure files assumes a moderate one).
@@ -38,18 +38,25 @@ class Plan:
     label: str
 
 
-def target_armature(context):
-    s = context.scene.posture
-    ob = s.armature
+def find_armature(context):
+    """The armature Posture poses: the panel's, else the active armature, else the scene's only
+    one; None where there is none or the choice is not clear."""
+    ob = context.scene.posture.armature
     if ob is not None and ob.name in context.scene.objects:
         return ob
     ob = context.active_object
     if ob is not None and ob.type == 'ARMATURE':
         return ob
     arms = [o for o in context.scene.objects if o.type == 'ARMATURE']
-    if len(arms) == 1:
-        return arms[0]
-    if not arms:
+    return arms[0] if len(arms) == 1 else None
+
+
+def target_armature(context):
+    """find_armature, or BadInput saying why there is none."""
+    ob = find_armature(context)
+    if ob is not None:
+        return ob
+    if not any(o.type == 'ARMATURE' for o in context.scene.objects):
         raise BadInput("Armature", "there is no armature: create the mannequin or add a rig")
     raise BadInput("Armature", "several armatures: choose one in the panel or make it active")
 
@@ -78,55 +85,72 @@ def write(context, plan: Plan, result):
     context.view_layer.update()
 
 
-def remember(context, plan: Plan, result, forced_signs):
+def _signs(collection, signs: dict):
+    collection.clear()
+    for name, sign in signs.items():
+        d = collection.add()
+        d.name, d.sign = name, int(sign)
+
+
+def remember(context, plan: Plan, result, new_list: bool):
+    """Keep the result on the scene. new_list: list its candidates (Reconstruct); else keep the list
+    the artist chose from (a re-solve's own list holds the references, not the retrieval's best)."""
+    last = context.scene.posture.result
+    solve = result.solve
+    last.armature = plan.armature
+    last.root_direction, last.proportions, last.pivotal = solve.root_direction, solve.proportions, solve.pivotal
+    last.references.clear()
+    for posture in solve.references:
+        last.references.add().posture = int(posture)
+    _signs(last.forced, solve.depth_signs)
+    _signs(last.depth_signs, {n: result.depth_signs.get(n, 0) for n in SEGMENT_NAMES})
+    last.library_size, last.library_label = len(plan.library), plan.label
+    if new_list:
+        last.candidates.clear()
+        for posture, score in result.candidates:
+            c = last.candidates.add()
+            c.posture, c.score = int(posture), float(score)
+            c.source, c.frame = plan.library.source(int(posture)), int(plan.library.frame[int(posture)])
+    rows = [c.posture for c in last.candidates]
+    if result.pivotal in rows:
+        last.candidate_index = rows.index(result.pivotal)
     wm = context.window_manager.posture
-    _LAST[context.scene.name] = {"armature": plan.armature.name, "result": result,
-                                 "forced": dict(forced_signs or {}), "pivotal": result.pivotal}
-    wm.candidates.clear()
-    for i, (posture, score) in enumerate(result.candidates):
-        c = wm.candidates.add()
-        c.posture, c.score = int(posture), float(score)
-        c.source, c.frame = plan.library.source(int(posture)), int(plan.library.frame[int(posture)])
-        if int(posture) == result.pivotal:
-            wm.candidate_index = i
-    wm.depth_signs.clear()
-    for name in SEGMENT_NAMES:
-        d = wm.depth_signs.add()
-        d.name, d.sign = name, int(result.depth_signs.get(name, 0))
-    wm.result_armature = plan.armature.name
-    wm.library_count = len(plan.library)
-    wm.library_label = plan.label
-    t = result.timings_ms["retrieve"] + result.timings_ms["reconstruct"]
-    wm.result_info = (f"posture {result.pivotal} ({result.pivotal_source} #{result.pivotal_frame}), "
-                      f"root direction {result.root_direction}, {t:.1f} ms")
+    wm.library_count, wm.library_label = len(plan.library), plan.label
+    last.core_ms = result.timings_ms["retrieve"] + result.timings_ms["reconstruct"]
+    last.info = (f"posture {result.pivotal} ({result.pivotal_source} #{result.pivotal_frame}), "
+                 f"root direction {result.root_direction}, {last.core_ms:.1f} ms")
 
 
-def last(context):
-    return _LAST.get(context.scene.name)
-
-
-def run(context, armature=None, candidate=None, depth_signs=None):
-    """The whole step: returns core's Result; raises BadInput with the scene unchanged."""
+def run(context, armature=None, candidate=None):
+    """Reconstruct: a new solve (no flips). Returns core's Result; raises BadInput with the scene unchanged."""
     plan = gather(context, armature)
-    s = context.scene.posture
-    result = reconstruct(plan.figure, plan.library, top_k=s.top_k, candidate=candidate,
-                         depth_signs=depth_signs or None, options=OPTIONS)
+    result = reconstruct(plan.figure, plan.library, top_k=context.scene.posture.top_k, candidate=candidate,
+                         options=OPTIONS)
     write(context, plan, result)
-    remember(context, plan, result, depth_signs)
+    remember(context, plan, result, new_list=True)
     return result
 
 
-def flipped_signs(context, segment):
-    """The forced depth signs for flipping `segment` on the last reconstruction."""
-    if segment not in SEGMENT_NAMES:
-        raise BadInput("Depth flip", f"unknown segment {segment!r}")
-    prev = last(context)
-    if prev is None:
-        raise BadInput("Depth flip", "reconstruct first")
-    signs = dict(prev["forced"])
-    current = signs.get(segment, prev["result"].depth_signs.get(segment, 0))
-    if current == 0:
-        raise BadInput("Depth flip", f"the {segment.replace('_', ' ')} lies flat in the image plane: "
-                                     "there is no depth to flip")
-    signs[segment] = -int(current)
-    return signs, prev["pivotal"]
+def stored_solve(context, where: str) -> tuple[Solve, object]:
+    """The scene's last reconstruction as core's Solve, and the armature it posed."""
+    last = context.scene.posture.result
+    ob = last.armature
+    if last.root_direction == 0 or ob is None or ob.name not in context.scene.objects:
+        raise BadInput(where, "reconstruct first")
+    return Solve(last.root_direction, last.proportions, tuple(r.posture for r in last.references), last.pivotal,
+                 {d.name: d.sign for d in last.forced}), ob
+
+
+def run_again(context, where: str, flip=None, candidate=None):
+    """The last reconstruction solved again (core.reconstruct.resolve) with a depth flip or another
+    candidate, on the armature it posed. Returns core's Result."""
+    solve, ob = stored_solve(context, where)
+    plan = gather(context, ob)
+    last = context.scene.posture.result
+    if (len(plan.library), plan.label) != (last.library_size, last.library_label):
+        raise BadInput(where, "the library changed since Reconstruct: reconstruct again")
+    result = resolve(plan.figure, plan.library, solve, flip=flip, candidate=candidate,
+                     top_k=context.scene.posture.top_k, options=OPTIONS)
+    write(context, plan, result)
+    remember(context, plan, result, new_list=False)
+    return result

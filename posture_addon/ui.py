@@ -4,20 +4,13 @@ import bpy
 
 from ..core.body import ROOT_DIRECTION_NAMES, SEGMENT_NAMES
 from .properties import ROOT_DIRECTION_HELP
+from .reconstruction import find_armature
 
 
 class _Panel:
     bl_space_type = 'VIEW_3D'
     bl_region_type = 'UI'
     bl_category = "Posture"
-
-
-def _armature(context):
-    s = context.scene.posture
-    if s.armature is not None:
-        return s.armature
-    ob = context.active_object
-    return ob if ob is not None and ob.type == 'ARMATURE' else None
 
 
 class POSTURE_PT_main(_Panel, bpy.types.Panel):
@@ -121,7 +114,7 @@ class POSTURE_PT_armature(_Panel, bpy.types.Panel):
         s = context.scene.posture
         layout.prop(s, "armature")
         layout.operator("posture.create_mannequin", icon='OUTLINER_OB_ARMATURE')
-        ob = _armature(context)
+        ob = find_armature(context)
         if ob is None:
             layout.label(text="No armature selected")
             return
@@ -156,19 +149,19 @@ class POSTURE_PT_reconstruct(_Panel, bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         s = context.scene.posture
-        wm = context.window_manager.posture
+        last = s.result
         row = layout.row(align=True)
         row.prop(s, "top_k")
         row.prop(s, "feet_on_floor", text="Core Feet")
         layout.operator("posture.reconstruct", icon='ARMATURE_DATA')
-        if wm.result_info:
-            layout.label(text=wm.result_info)
-        if len(wm.candidates):
+        if last.info:
+            layout.label(text=last.info)
+        if len(last.candidates):
             layout.label(text="7. Alternatives")
-            layout.template_list("POSTURE_UL_candidates", "", wm, "candidates", wm, "candidate_index", rows=4)
+            layout.template_list("POSTURE_UL_candidates", "", last, "candidates", last, "candidate_index", rows=4)
             layout.label(text="Depth (toward / away from the camera)")
             col = layout.column(align=True)
-            for d in wm.depth_signs:
+            for d in last.depth_signs:
                 row = col.row(align=True)
                 arrow = {1: "toward", -1: "away", 0: "flat"}.get(d.sign, "?")
                 row.label(text=f"{d.name.replace('_', ' ')}: {arrow}")

@@ -126,7 +126,7 @@ def demo_sample(pkg, lib, folder: Path, entry: dict, out: Path, tmp: Path, size:
     t = time.perf_counter()
     B.call(bpy.ops.posture.reconstruct)
     t_addon = time.perf_counter() - t
-    result = pa.reconstruction.last(context)["result"]
+    result = pa.reconstruction.run_again(context, "demo")     # the same solve, as core's Result
 
     # the same figure through core directly, with the add-on's options (its reference camera is
     # orthographic: no photo perspective assumed)

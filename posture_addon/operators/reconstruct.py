@@ -1,4 +1,4 @@
-"""Steps 6-7: reconstruct, alternatives, depth flips."""
+"""Steps 6-7: reconstruct, alternatives, depth flips (what each keeps: core.reconstruct.resolve)."""
 
 import bpy
 from bpy.props import IntProperty, StringProperty
@@ -8,19 +8,8 @@ from .. import reconstruction as rc
 from ._base import guarded
 
 
-def rerun_keeping_candidates(context, candidate, depth_signs=None, index=None):
-    """Reconstruct again with a chosen pivotal posture, keeping the candidates list the artist chose
-    from (a re-run would list the chosen posture's own neighbours instead)."""
-    wm = context.window_manager.posture
-    keep = [(c.posture, c.score, c.source, c.frame) for c in wm.candidates]
-    index = wm.candidate_index if index is None else index
-    rc.run(context, candidate=candidate, depth_signs=depth_signs)
-    wm.candidates.clear()
-    for p, s, src, fr in keep:
-        c = wm.candidates.add()
-        c.posture, c.score, c.source, c.frame = p, s, src, fr
-    wm.candidate_index = index
-    return keep
+def _words(segment):
+    return segment.replace("_", " ")
 
 
 class POSTURE_OT_reconstruct(bpy.types.Operator):
@@ -35,12 +24,13 @@ class POSTURE_OT_reconstruct(bpy.types.Operator):
     def execute(self, context):
         def run():
             rc.run(context, candidate=None if self.candidate < 0 else self.candidate)
-            return f"Posed with {context.window_manager.posture.result_info}"
+            return f"Posed with {context.scene.posture.result.info}"
         return guarded(self, run)
 
 
 class POSTURE_OT_choose_candidate(bpy.types.Operator):
-    """Re-apply the pose with another of the retrieval's candidates as the pivotal posture"""
+    """Solve the last reconstruction again with another of its candidates as the pivotal posture
+    (the same references and flips; the chosen one weighs most)"""
     bl_idname = "posture.choose_candidate"
     bl_label = "Use Candidate"
     bl_options = {'REGISTER', 'UNDO'}
@@ -49,19 +39,19 @@ class POSTURE_OT_choose_candidate(bpy.types.Operator):
 
     def execute(self, context):
         def run():
-            cands = context.window_manager.posture.candidates
-            if rc.last(context) is None or not cands:
-                raise BadInput("Alternatives", "reconstruct first")
-            if not 0 <= self.index < len(cands):
+            rows = context.scene.posture.result.candidates
+            rc.stored_solve(context, "Alternatives")
+            if not 0 <= self.index < len(rows):
                 raise BadInput("Alternatives", f"there is no candidate {self.index}")
-            posture = cands[self.index].posture
-            rc.last(context)["candidates"] = rerun_keeping_candidates(context, posture, index=self.index)
+            posture = rows[self.index].posture
+            rc.run_again(context, "Alternatives", candidate=posture)
             return f"Candidate {posture}"
         return guarded(self, run)
 
 
 class POSTURE_OT_flip_depth(bpy.types.Operator):
-    """Flip a segment toward / away from the camera and reconstruct again with the same pivotal posture"""
+    """Flip a segment toward / away from the camera within the same solve (what the joint limits then
+    change below it is named in the report)"""
     bl_idname = "posture.flip_depth"
     bl_label = "Flip Depth"
     bl_options = {'REGISTER', 'UNDO'}
@@ -70,10 +60,12 @@ class POSTURE_OT_flip_depth(bpy.types.Operator):
 
     def execute(self, context):
         def run():
-            signs, pivotal = rc.flipped_signs(context, self.segment)
-            rerun_keeping_candidates(context, pivotal, depth_signs=signs)
-            word = "toward" if signs[self.segment] > 0 else "away from"
-            return f"{self.segment.replace('_', ' ')} now points {word} the camera"
+            result = rc.run_again(context, "Depth flip", flip=self.segment)
+            word = "toward" if result.depth_signs[self.segment] > 0 else "away from"
+            message = f"{_words(self.segment)} now points {word} the camera"
+            if result.changed:
+                message += "; also changed: " + ", ".join(map(_words, result.changed))
+            return message
         return guarded(self, run)
 
 

@@ -71,7 +71,7 @@ def test_mannequin_end_to_end(clean, tmp_path, library):
     ob = ctx.scene.posture.armature
     assert bpy.ops.posture.reconstruct() == {'FINISHED'}
     assert ctx.window_manager.posture.library_count == len(library)
-    assert len(ctx.window_manager.posture.candidates) > 0
+    assert len(ctx.scene.posture.result.candidates) > 0
     result, mapping = check_directions(ctx, ob, library)
     # through the orthographic reference camera, the joints land on the markers
     plane = pa.scene.image_plane(ctx.scene)

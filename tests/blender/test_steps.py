@@ -24,55 +24,88 @@ def posed(ctx, tmp_path, library, index=7, k=2):
     return ctx.scene.posture.armature
 
 
-def directions(ob, mapping):
-    return {s: bone_world_dir(ob, chain[0]) for s, chain in mapping.segments.items()}
+def camera_directions(ctx, ob, mapping):
+    """Each segment's first bone's direction in the camera frame (core's)."""
+    R = h.load_package().posture_addon.scene.image_plane(ctx.scene).rotation()
+    return {s: R.T @ bone_world_dir(ob, chain[0]) for s, chain in mapping.segments.items()}
+
+
+def degrees(a, b):
+    return float(np.degrees(np.arccos(np.clip(np.dot(a, b), -1.0, 1.0))))
+
+
+def figure_of(ctx, ob):
+    pa = h.load_package().posture_addon
+    return pa.scene.figure_from_scene(ctx.scene, pa.rigs.rest_segment_lengths(ob, pa.rigs.resolve_mapping(ob)))
 
 
 def test_choose_candidate(clean, tmp_path, library):
     ctx = clean
     pkg = h.load_package()
-    ob = posed(ctx, tmp_path, library)
-    wm = ctx.window_manager.posture
-    rows = [(c.posture, c.score) for c in wm.candidates]
-    assert len(rows) == ctx.scene.posture.top_k
-    assert bpy.ops.posture.choose_candidate(index=3) == {'FINISHED'}
-    assert [(c.posture, c.score) for c in wm.candidates] == rows      # the list stays
-    assert wm.candidate_index == 3
     pa = pkg.posture_addon
+    ob = posed(ctx, tmp_path, library)
     mapping = pa.rigs.resolve_mapping(ob)
-    fig = pa.scene.figure_from_scene(ctx.scene, pa.rigs.rest_segment_lengths(ob, mapping))
-    want = pkg.core.reconstruct.reconstruct(fig, library, candidate=rows[3][0], options=pa.reconstruction.OPTIONS)
-    assert pa.reconstruction.last(ctx)["result"].pivotal == rows[3][0]
-    R = pa.scene.image_plane(ctx.scene).rotation()
+    last = ctx.scene.posture.result
+    rows = [(c.posture, c.score) for c in last.candidates]
+    references = [r.posture for r in last.references]
+    assert len(rows) == ctx.scene.posture.top_k and len(references) >= len(rows)
+    before = camera_directions(ctx, ob, mapping)
+    # the best row is the reconstruction itself
+    assert bpy.ops.posture.choose_candidate(index=0) == {'FINISHED'}
+    now = camera_directions(ctx, ob, mapping)
+    assert max(degrees(before[s], now[s]) for s in before) < 0.5
+    # another row: the pivotal posture, the most weight among the same references, the list kept
+    assert bpy.ops.posture.choose_candidate(index=3) == {'FINISHED'}
+    assert [(c.posture, c.score) for c in last.candidates] == rows
+    assert last.candidate_index == 3 and last.pivotal == rows[3][0]
+    assert sorted(r.posture for r in last.references) == sorted(references)
+    want = pkg.core.reconstruct.reconstruct(figure_of(ctx, ob), library, candidate=rows[3][0],
+                                            options=pa.reconstruction.OPTIONS)
     J = pkg.core.body.JOINT_INDEX
+    got = camera_directions(ctx, ob, mapping)
     for name, p, c in pkg.core.body.SEGMENTS:
         v = want.joints3d[J[c]] - want.joints3d[J[p]]
-        assert np.allclose(bone_world_dir(ob, mapping.segments[name][0]), R @ (v / np.linalg.norm(v)), atol=1e-4)
+        assert np.allclose(got[name], v / np.linalg.norm(v), atol=1e-4), name
+    assert max(degrees(before[s], got[s]) for s in before) > 0.5
+    # and back to the best row: the first pose again
+    assert bpy.ops.posture.choose_candidate(index=0) == {'FINISHED'}
+    now = camera_directions(ctx, ob, mapping)
+    assert max(degrees(before[s], now[s]) for s in before) < 0.5 and last.candidate_index == 0
     with pytest.raises(RuntimeError, match="no candidate"):
         bpy.ops.posture.choose_candidate(index=99)
 
 
-def test_depth_flip_changes_exactly_that_segment(clean, tmp_path, library):
+def test_depth_flip_changes_that_segment_and_what_the_limits_name(clean, tmp_path, library):
     ctx = clean
-    pa = h.load_package().posture_addon
+    pkg = h.load_package()
+    pa = pkg.posture_addon
     ob = posed(ctx, tmp_path, library)
     mapping = pa.rigs.resolve_mapping(ob)
-    before = directions(ob, mapping)
-    signs = {d.name: d.sign for d in ctx.window_manager.posture.depth_signs}
-    seg = next(s for s in ("left_lower_arm", "right_lower_arm", "left_lower_leg", "right_lower_leg") if signs[s])
-    R = pa.scene.image_plane(ctx.scene).rotation()
-    assert bpy.ops.posture.flip_depth(segment=seg) == {'FINISHED'}
-    after = directions(ob, mapping)
-    new_signs = {d.name: d.sign for d in ctx.window_manager.posture.depth_signs}
-    assert new_signs[seg] == -signs[seg]
-    b, a = R.T @ before[seg], R.T @ after[seg]       # camera frame
-    assert np.allclose(a[:2], b[:2], atol=1e-5) and a[2] == pytest.approx(-b[2], abs=1e-5)
-    for s in before:
-        if s != seg:
-            assert np.allclose(before[s], after[s], atol=1e-6), s
-    # flipping back restores it
-    assert bpy.ops.posture.flip_depth(segment=seg) == {'FINISHED'}
-    assert np.allclose(directions(ob, mapping)[seg], before[seg], atol=1e-6)
+    last = ctx.scene.posture.result
+    first = camera_directions(ctx, ob, mapping)
+    signs = {d.name: d.sign for d in last.depth_signs}
+    flipped = 0
+    for seg in (s for s in pkg.core.body.SEGMENT_NAMES if signs[s]):
+        solve, _ = pa.reconstruction.stored_solve(ctx, "test")
+        named = pkg.core.reconstruct.resolve(figure_of(ctx, ob), library, solve, flip=seg,
+                                             top_k=ctx.scene.posture.top_k, options=pa.reconstruction.OPTIONS).changed
+        assert bpy.ops.posture.flip_depth(segment=seg) == {'FINISHED'}
+        after = camera_directions(ctx, ob, mapping)
+        new_signs = {d.name: d.sign for d in last.depth_signs}
+        assert new_signs[seg] == -signs[seg] and {d.name: d.sign for d in last.forced} == {seg: -signs[seg]}
+        b, a = first[seg], after[seg]
+        assert np.allclose(a[:2], b[:2], atol=1e-5) and a[2] == pytest.approx(-b[2], abs=1e-5)
+        for s in first:
+            if s != seg and s not in named:
+                assert degrees(first[s], after[s]) < 2.0, (seg, s)
+                assert new_signs[s] == signs[s], (seg, s)
+        # flipping back restores it
+        assert bpy.ops.posture.flip_depth(segment=seg) == {'FINISHED'}
+        back = camera_directions(ctx, ob, mapping)
+        assert max(degrees(first[s], back[s]) for s in first) < 0.5, seg
+        assert len(last.forced) == 0 and {d.name: d.sign for d in last.depth_signs} == signs
+        flipped += 1
+    assert flipped >= 5
     with pytest.raises(RuntimeError, match="unknown segment"):
         bpy.ops.posture.flip_depth(segment="tail")
 

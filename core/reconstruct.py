@@ -212,7 +212,8 @@ def reconstruct(fig: Figure, library, *, top_k: int = 10, feet_on_floor: bool | 
 
     candidate: a library posture to make the pivotal posture instead of the best one, as
     resolve(candidate=) does. depth_signs: {segment: +1 or -1} forcing those segments' depth signs;
-    Result.changed then names the other segments that differ from the solve without them.
+    Result.changed then names the other segments that differ from the solve without them (signs are
+    forced as resolve(flip=) forces them).
     """
     _check(library, candidate, depth_signs)
     t0 = time.perf_counter()

@@ -18,13 +18,22 @@ _classes = (*properties.classes, *operators.classes, *ui.classes)
 _register_classes, _unregister_classes = bpy.utils.register_classes_factory(_classes)
 
 
+@bpy.app.handlers.persistent
+def _forget_library_shown(_file):
+    """The library size the panel shows was built for the file that was open: another file (even
+    opened with Load UI off, which keeps WindowManager properties) starts without it."""
+    bpy.context.window_manager.posture.library_count = -1
+
+
 def register():
     _register_classes()
     properties.register_properties()
     draw.register()
+    bpy.app.handlers.load_post.append(_forget_library_shown)
 
 
 def unregister():
+    bpy.app.handlers.load_post.remove(_forget_library_shown)
     draw.unregister()
     properties.unregister_properties()
     _unregister_classes()

@@ -4,8 +4,8 @@ Scene.posture          the reference photo, its camera, the root direction, the 
                        and (.result) the scene's last reconstruction: saved and undone with it
 Object.posture         per object: what a Posture helper object is (marker, image, IK helper)
                        and, on armatures, the bone mapping and how the torso is shared
-WindowManager.posture  session state, not of any file: the size of the library in memory, and
-                       whether markers are being placed
+WindowManager.posture  session state, of no file: the library in memory (it survives File > Open
+                       with Load UI off, as that library does)
 """
 
 import bpy
@@ -164,7 +164,6 @@ class POSTURE_PG_scene(bpy.types.PropertyGroup):
 class POSTURE_PG_window(bpy.types.PropertyGroup):
     library_count: IntProperty(name="Postures", default=-1)
     library_label: StringProperty(name="Library")
-    placing: BoolProperty(name="Placing Markers", default=False)
 
 
 classes = (POSTURE_PG_path, POSTURE_PG_segment_bones, POSTURE_PG_candidate, POSTURE_PG_depth_sign,

@@ -98,7 +98,6 @@ class POSTURE_OT_place_markers(bpy.types.Operator):
         # every marker exists from the start so that each click only moves one
         sc.write_markers(scene, existing, plane)
         self._set_prompt(context)
-        context.window_manager.posture.placing = True
         context.window_manager.modal_handler_add(self)
         return {'RUNNING_MODAL'}
 
@@ -112,7 +111,6 @@ class POSTURE_OT_place_markers(bpy.types.Operator):
         context.area.header_text_set(None)
         if context.workspace is not None:
             context.workspace.status_text_set(None)
-        context.window_manager.posture.placing = False
         context.area.tag_redraw()
 
     def modal(self, context, event):

@@ -59,8 +59,10 @@ def test_an_opened_file_has_its_own_state(clean, tmp_path, library, load_ui):
     signs = {d.name: d.sign for d in ctx.scene.posture.result.depth_signs}
     done = str(tmp_path / "done.blend")
     bpy.ops.wm.save_as_mainfile(filepath=done)
-    # the never-reconstructed file, opened after it: nothing to flip
+    assert bpy.context.window_manager.posture.library_count == len(library)
+    # the never-reconstructed file, opened after it: nothing to flip, no library shown
     bpy.ops.wm.open_mainfile(filepath=fresh, load_ui=load_ui)
+    assert bpy.context.window_manager.posture.library_count == -1
     ob = bpy.context.scene.posture.armature
     refuses_to_re_solve(bpy.context, ob, rest)
     # the reconstructed file, opened again: its own posture flips

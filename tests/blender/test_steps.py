@@ -9,7 +9,7 @@ import pytest
 bpy = pytest.importorskip("bpy")
 
 import posture_bhelpers as h  # noqa: E402
-from test_e2e import bone_world_dir, check_directions, setup_scene  # noqa: E402
+from test_e2e import bone_world_dir, setup_scene  # noqa: E402
 
 
 @pytest.fixture(scope="module")

@@ -5,7 +5,7 @@
     rigs         bone-mapping presets, the mapping table, the mannequin
     pose         bone orientations from core's joints3d; placing the armature
     library      the posture library inside Blender (built-in, BVH, file, Actions), cached
-    reconstruction  the Reconstruct step (shared by operators and the benchmark)
+    reconstruction  Reconstruct and solving it again (flip, candidate); the target armature rule
     feet, keying helpers of steps 8 and 9
     operators/   one module per step;  ui  the sidebar tab;  draw  the overlay
 """
@@ -18,13 +18,22 @@ _classes = (*properties.classes, *operators.classes, *ui.classes)
 _register_classes, _unregister_classes = bpy.utils.register_classes_factory(_classes)
 
 
+@bpy.app.handlers.persistent
+def _forget_library_shown(_file):
+    """The library size the panel shows was built for the file that was open: another file (even
+    opened with Load UI off, which keeps WindowManager properties) starts without it."""
+    bpy.context.window_manager.posture.library_count = -1
+
+
 def register():
     _register_classes()
     properties.register_properties()
     draw.register()
+    bpy.app.handlers.load_post.append(_forget_library_shown)
 
 
 def unregister():
+    bpy.app.handlers.load_post.remove(_forget_library_shown)
     draw.unregister()
     properties.unregister_properties()
     _unregister_classes()

@@ -29,6 +29,7 @@ MAX_FIGURE_BYTES = 10_000_000
 MAX_PIXELS = 1e6            # an image side, or a coordinate without an image
 IMAGE_MARGIN = 1.0          # joints and principal point may lie this many image sizes outside it
 MAX_JOINT_SPREAD = 50.0     # a joint lies within this many torso image lengths of the pelvis
+MAX_OFF_AXIS_DEG = 80.0     # with a camera: how far off its axis a joint can be seen
 LENGTH_RANGE = (1e-9, 1e9)  # segment_lengths in any unit, but a person's
 
 
@@ -171,6 +172,10 @@ def _parse_camera(data, where, fig: "Figure") -> None:
             pp = None
         else:
             _within(pp, where, "camera.principal_point", fig)
+            off = np.degrees(np.arctan(np.hypot(*(fig.points[fig.visible] - pp).T).max() / focal))
+            if off > MAX_OFF_AXIS_DEG:
+                raise BadInput(where, f"a joint lies {off:.1f} degrees off the camera's axis, more than any "
+                                      f"photo sees: check camera.focal_px and camera.principal_point")
     fig.camera = {"focal_px": focal, "principal_point": None if pp is None else pp.tolist()}
 
 

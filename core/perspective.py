@@ -45,15 +45,41 @@ def orthographic_points(points: np.ndarray, joints: np.ndarray, distance: float,
     return centre + (points - centre) * shrink
 
 
+def aimed_at_pelvis(plane: np.ndarray, focal: float, centre) -> np.ndarray:
+    """The image points as the same camera would see them turned about its centre to look at the
+    pelvis (a rotation, so exact): the person on the optical axis, where the undoing below holds,
+    however far off the axis the principal point put them (a crop, a wide lens)."""
+    rays = np.column_stack([plane - centre, np.full(len(plane), float(focal))])
+    axis = rays[J["pelvis"]] / np.linalg.norm(rays[J["pelvis"]])
+    turn = np.cross(axis, [0.0, 0.0, 1.0])
+    sin, cos = np.linalg.norm(turn), axis[2]
+    if sin < 1e-12:
+        return plane
+    k = np.array([[0, -turn[2], turn[1]], [turn[2], 0, -turn[0]], [-turn[1], turn[0], 0]]) / sin
+    rotation = np.eye(3) + sin * k + (1 - cos) * k @ k          # Rodrigues: the pelvis ray -> the axis
+    turned = rays @ rotation.T
+    # a joint at or behind the camera's plane has no image: keep it just in front (never reached
+    # by a photo, whose joints all lie within 90 degrees of the pelvis's ray)
+    depth = np.maximum(turned[:, 2], 1e-6 * focal)
+    return plane[J["pelvis"]] + focal * turned[:, :2] / depth[:, None]
+
+
 def undo_camera(plane, cam, passes, depths, scale, solve, refit):
     """Undo a camera's perspective in `passes` rounds, starting from `depths` (14, 3) at scale s:
-    each round shrinks the image about the principal point, refits the scale (refit(points)) and
-    solves the posture again (solve(points, scale) -> core.physical.PhysicalResult), whose
-    depths the next round uses. Returns the last round's (points, scale, solved)."""
-    centre = None if cam.get("principal_point") is None else pixels_to_plane(np.array(cam["principal_point"]))
+    the image turned to look at the pelvis, then each round shrinks it about the pelvis, refits
+    the scale (refit(points)) and solves the posture again (solve(points, scale) ->
+    core.physical.PhysicalResult), whose depths the next round uses. Returns the last round's
+    (points, scale, solved). A round whose scale comes out unusable (a camera the figure
+    contradicts) keeps the previous one's."""
+    if cam.get("principal_point") is not None:
+        plane = aimed_at_pelvis(plane, cam["focal_px"], pixels_to_plane(np.array(cam["principal_point"])))
+    points, s, solved = plane, scale, None
     for _ in range(passes):
-        points = orthographic_points(plane, depths, cam["focal_px"] / scale, centre)
-        s = refit(points)
+        shrunk = orthographic_points(plane, depths, cam["focal_px"] / scale)
+        s_new = refit(shrunk)
+        if s_new is not None and not (np.isfinite(s_new) and s_new > 0):
+            break
+        points, s = shrunk, s_new
         solved = solve(points, s)
         depths, scale = solved.joints, solved.scale
     return points, s, solved

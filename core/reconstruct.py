@@ -32,7 +32,7 @@ class Options:
     rerank: RerankOptions | None = RerankOptions()    # None: the best table score is the pivotal posture
     physical: PhysicalOptions = PhysicalOptions(depth="map", beta1="references")
     feet_perspective: bool = True   # feet on the floor: first undo the perspective they reveal
-    floor: str = "mean"             # the floor through the "fulcrum" ankle (paper) or the "mean" of both
+    floor: str = "contact"          # feet on the floor: the feet in "contact" (Posture) or the paper's "fulcrum"
     use_camera: bool = True         # a figure's camera (focal length): undo its perspective
     assumed_focal: float | None = 3.0  # no camera given: a typical photo's focal length, in image sizes
                                        # (of the larger side), centred; None: no perspective assumed
@@ -188,7 +188,7 @@ def reconstruct(fig: Figure, library, *, top_k: int = 10, feet_on_floor: bool | 
             phys = rebuild_from(orthographic_points(plane, phys.joints, distance))
     joints, floor = phys.joints, None
     if feet:
-        joints, floor = apply_feet_on_floor(joints, options.floor)
+        joints, floor = apply_feet_on_floor(joints, options.floor, 1.0 / phys.scale if phys.scale > 0 else None)
     t2 = time.perf_counter()
 
     shown = np.array(ranked + [pivotal])

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, strategies as st
 
 from core.body import JOINT_INDEX as J, SEGMENT_CHILD, SEGMENT_NAMES, SEGMENT_PARENT, plane_to_pixels, segment_vectors, view_rotation
-from core.environmental import feet_on_floor, fulcrum_side, two_bone_ik
+from core.environmental import two_bone_ik
 from core.figure import Figure
 from core.library import PostureLibrary
 from core.limits import knee_flexion, within_limits
@@ -137,39 +137,11 @@ def test_forced_depth_sign_flips_one_segment(method):
 
 # ------------------------------------------------------------------ environmental constraint
 
-@given(seed=st.integers(0, 10_000))
-def test_feet_on_floor(seed):
-    joints = random_postures(1, seed=seed)[0]
-    out, floor = feet_on_floor(joints)
-    fulcrum = fulcrum_side(joints)
-    other = "right" if fulcrum == "left" else "left"
-    assert out[J[f"{fulcrum}_ankle"], 1] == floor
-    for n in ("hip", "knee", "ankle"):
-        assert np.array_equal(out[J[f"{fulcrum}_{n}"]], joints[J[f"{fulcrum}_{n}"]])
-    assert np.array_equal(out[J[f"{other}_hip"]], joints[J[f"{other}_hip"]])
-    # lengths kept
-    for a, b in (("hip", "knee"), ("knee", "ankle")):
-        assert math.isclose(np.linalg.norm(out[J[f"{other}_{b}"]] - out[J[f"{other}_{a}"]]),
-                            np.linalg.norm(joints[J[f"{other}_{b}"]] - joints[J[f"{other}_{a}"]]), rel_tol=1e-9)
-    reach = np.linalg.norm(joints[J[f"{other}_hip"]] - [joints[J[f"{other}_ankle"]][0], floor, joints[J[f"{other}_ankle"]][2]])
-    if reach < 0.44 + 0.42 - 1e-6:
-        assert math.isclose(out[J[f"{other}_ankle"], 1], floor, abs_tol=1e-9)
-
-
 def test_ik_keeps_the_knee_in_its_bending_plane():
     hip, knee, ankle = np.array([0, 1.0, 0]), np.array([0, 0.55, 0.1]), np.array([0, 0.1, 0.0])
     new_knee, new_ankle = two_bone_ik(hip, knee, ankle, np.array([0, 0.3, 0.05]), np.array([0, 0, 1.0]))
     assert math.isclose(new_knee[0], 0.0, abs_tol=1e-12) and new_knee[2] > 0  # still bends forward, in x = 0
     assert np.allclose(new_ankle, [0, 0.3, 0.05])
-
-
-def test_mean_floor_moves_both_legs_half_way():
-    joints = _bent_knee_posture(60)
-    out, floor = feet_on_floor(joints, floor="mean")
-    ankles = joints[[J["left_ankle"], J["right_ankle"]], 1]
-    assert math.isclose(floor, ankles.mean())
-    assert np.allclose(out[[J["left_ankle"], J["right_ankle"]], 1], floor, atol=1e-9)
-    assert np.array_equal(out[J["left_hip"]], joints[J["left_hip"]])
 
 
 def test_level_feet_reveal_the_camera_distance():

@@ -9,8 +9,17 @@ from ..scene import image_plane
 from ._base import guarded
 
 
+def _feet(sides, word="foot", words="feet"):
+    return f"both {words}" if len(sides) == 2 else f"the {sides[0]} {word}"
+
+
+def _outside(sides):
+    """The warning for knees that end outside core.limits (none: nothing to say)."""
+    return f"; {_feet(sides, 'knee', 'knees')} outside the joint limits: move the pole" if sides else ""
+
+
 class POSTURE_OT_add_feet_ik(bpy.types.Operator):
-    """Put both feet on the floor with IK on the legs (floor through the ankle nearer the pelvis)"""
+    """Put the feet that touch the floor on it with IK on the legs (a raised foot stays)"""
     bl_idname = "posture.add_feet_ik"
     bl_label = "Feet on Floor"
     bl_options = {'REGISTER', 'UNDO'}
@@ -18,10 +27,9 @@ class POSTURE_OT_add_feet_ik(bpy.types.Operator):
     def execute(self, context):
         def run():
             ob = target_armature(context)
-            mapping = resolve_mapping(ob)
-            plane = image_plane(context.scene)
-            floor, fulcrum = feet.add_feet_ik(context, ob, mapping, plane)
-            return f"Feet IK added; floor through the {fulcrum} ankle"
+            targets, outside = feet.add_feet_ik(context, ob, resolve_mapping(ob), image_plane(context.scene))
+            raised = f"; {_feet(targets.raised)} is raised and stays" if targets.raised else ""   # never both
+            return f"Feet IK added: {_feet(targets.contact)} on the floor{raised}{_outside(outside)}"
         return guarded(self, run)
 
 
@@ -33,8 +41,8 @@ class POSTURE_OT_apply_feet_ik(bpy.types.Operator):
 
     def execute(self, context):
         def run():
-            feet.apply_feet_ik(context, target_armature(context))
-            return "Feet IK applied"
+            ob = target_armature(context)
+            return "Feet IK applied" + _outside(feet.apply_feet_ik(context, ob, resolve_mapping(ob)))
         return guarded(self, run)
 
 

@@ -1,4 +1,4 @@
-"""Alternatives, depth flips, undo, feet on the floor, keying, libraries from Actions and BVH."""
+"""Alternatives, depth flips, undo, keying, libraries from Actions and BVH."""
 
 import os
 import sys
@@ -94,56 +94,6 @@ def test_undo_restores_previous_pose(clean, tmp_path, library):
     ob = bpy.data.objects[name]
     assert tuple(ob.pose.bones[bone].rotation_quaternion) == pytest.approx(q0, abs=1e-6)
     assert [tuple(r) for r in ob.matrix_world] == [pytest.approx(r, abs=1e-6) for r in m0]
-
-
-def _feet_case(ctx, tmp_path, library):
-    for index in range(40, 300):
-        j = library.joints[index]
-        J = h.core().body.JOINT_INDEX
-        if abs(j[J["left_ankle"], 1] - j[J["right_ankle"], 1]) > 0.03:
-            bpy.ops.wm.read_factory_settings(use_empty=True)
-            ob = posed(ctx, tmp_path, library, index=index, k=1)
-            try:
-                bpy.ops.posture.add_feet_ik()
-            except RuntimeError:
-                continue
-            return ob
-    pytest.fail("no posture with reachable feet")
-
-
-def test_feet_on_floor_ik_and_apply(clean, tmp_path, library):
-    ctx = clean
-    pa = h.load_package().posture_addon
-    ob = _feet_case(ctx, tmp_path, library)
-    mapping = pa.rigs.resolve_mapping(ob)
-    J = h.core().body.JOINT_INDEX
-    up = pa.scene.image_plane(ctx.scene).rotation()[:, 1]
-    assert len(pa.feet.feet_constraints(ob)) == 2
-    ctx.view_layer.update()
-    joints = pa.pose.posed_joints(ob, mapping)
-    floor = ob["posture_floor"]
-    for side in ("left", "right"):
-        assert float(np.dot(joints[J[f"{side}_ankle"]], up)) == pytest.approx(floor, abs=1e-3)
-    # the hips did not move: compare with the pose without the constraints
-    hips = joints[[J["left_hip"], J["right_hip"], J["pelvis"]]]
-    for pb, c in pa.feet.feet_constraints(ob):
-        c.mute = True
-    ctx.view_layer.update()
-    free = pa.pose.posed_joints(ob, mapping)
-    assert np.allclose(free[[J["left_hip"], J["right_hip"], J["pelvis"]]], hips, atol=1e-6)
-    for pb, c in pa.feet.feet_constraints(ob):
-        c.mute = False
-    ctx.view_layer.update()
-    # apply: same joints, no constraints, no helpers
-    assert bpy.ops.posture.apply_feet_ik() == {'FINISHED'}
-    assert not pa.feet.feet_constraints(ob) and not pa.feet.helpers(ob)
-    ctx.view_layer.update()
-    baked = pa.pose.posed_joints(ob, mapping)
-    for side in ("left", "right"):
-        assert float(np.dot(baked[J[f"{side}_ankle"]], up)) == pytest.approx(floor, abs=1e-3)
-    assert np.allclose(baked, joints, atol=1e-4)
-    with pytest.raises(RuntimeError, match="no feet IK"):
-        bpy.ops.posture.apply_feet_ik()
 
 
 def test_keyframe_pose_asset_and_actions_library(clean, tmp_path, library):

@@ -158,6 +158,34 @@ def test_a_standing_figure_with_both_ankles_visible_is_accepted(clean, tmp_path,
         assert targets.contact == SIDES
 
 
+@pytest.mark.parametrize("rig", ["metarig", "mixamo", "perspective"])
+def test_other_rigs_and_a_perspective_camera(clean, tmp_path, library, rig):
+    """A Rigify metarig, a Mixamo-style rig in centimetres lying in its FBX axes, and the mannequin
+    before a perspective reference camera (the lines of sight then meet at the eye)."""
+    import math
+    ctx = clean
+    for index in (41, 75, 160):
+        bpy.ops.wm.read_factory_settings(use_empty=True)
+        _pa().library.clear_cache()
+        h.png(str(tmp_path / "ref.png"))
+        projection = 'PERSP' if rig == "perspective" else 'ORTHO'
+        assert bpy.ops.posture.load_image(filepath=str(tmp_path / "ref.png"), projection=projection) == {'FINISHED'}
+        assert ctx.scene.posture.camera.data.type == projection
+        h.figure_json(str(tmp_path / "fig.json"), h.project(library.joints[index].astype(float), 2), 2)
+        assert bpy.ops.posture.import_figure(filepath=str(tmp_path / "fig.json")) == {'FINISHED'}
+        _pa().library.set_library(library, "test")
+        if rig == "metarig":
+            ob = h.make_armature(ctx, "metarig", h.rigify_bones())
+        elif rig == "mixamo":
+            ob = h.make_armature(ctx, "Armature", h.mixamo_bones(), rotation=(math.pi / 2, 0, 0), scale=0.01)
+        else:
+            bpy.ops.posture.create_mannequin()
+            ob = ctx.scene.posture.armature
+        ctx.scene.posture.armature = ob
+        assert bpy.ops.posture.reconstruct() == {'FINISHED'}
+        feet_on_floor_checked(ctx, ob, f"{rig}, posture {index}")
+
+
 # ------------------------------------------------------------------ the sample scenes
 
 @pytest.fixture(scope="module")

@@ -7,6 +7,7 @@ than Reconstruct left it, and a figure standing straight with both ankles visibl
 """
 
 import json
+import math
 import os
 
 import numpy as np
@@ -162,7 +163,6 @@ def test_a_standing_figure_with_both_ankles_visible_is_accepted(clean, tmp_path,
 def test_other_rigs_and_a_perspective_camera(clean, tmp_path, library, rig):
     """A Rigify metarig, a Mixamo-style rig in centimetres lying in its FBX axes, and the mannequin
     before a perspective reference camera (the lines of sight then meet at the eye)."""
-    import math
     ctx = clean
     for index in (41, 75, 160):
         bpy.ops.wm.read_factory_settings(use_empty=True)

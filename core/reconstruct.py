@@ -40,7 +40,7 @@ class Options:
     rerank: RerankOptions | None = RerankOptions()    # None: the best table score is the pivotal posture
     physical: PhysicalOptions = PhysicalOptions(depth="map", beta1="references")
     feet_perspective: bool = True   # feet on the floor: first undo the perspective they reveal
-    floor: str = "mean"             # the floor through the "fulcrum" ankle (paper) or the "mean" of both
+    floor: str = "contact"          # feet on the floor: the feet in "contact" (Posture) or the paper's "fulcrum"
     use_camera: bool = True         # a figure's camera (focal length): undo its perspective
     assumed_focal: float | None = 3.0  # no camera given: a typical photo's focal length, in image sizes
                                        # (of the larger side), centred; None: no perspective assumed
@@ -198,9 +198,10 @@ def physical_constraint(fig: Figure, points, scale, pivot: Pivot, depth_signs: d
                                 references=pivot.references, weights=pivot.weights)
 
 
-def environmental_constraint(joints, floor: str):
-    """The environmental constraint (Sec. 3.2.2): feet on the floor. Returns (joints, floor height)."""
-    return environmental.feet_on_floor(joints, floor)
+def environmental_constraint(phys: PhysicalResult, floor: str):
+    """The environmental constraint (Sec. 3.2.2): feet on the floor, the ankles kept near their
+    markers (a pixel is 1 / s). Returns (joints, floor height)."""
+    return environmental.feet_on_floor(phys.joints, floor, 1.0 / phys.scale if phys.scale > 0 else None)
 
 
 # ---------------------------------------------------------------- reconstruct, and solve again
@@ -321,8 +322,9 @@ class _Solved:
         """The posture with those signs forced, after the environmental constraint: (joints, floor)."""
         key = tuple(sorted(signs.items()))
         if key not in self._final:
-            joints = self.physical(signs).joints
-            self._final[key] = environmental_constraint(joints, self.options.floor) if self.feet else (joints, None)
+            phys = self.physical(signs)
+            self._final[key] = environmental_constraint(phys, self.options.floor) if self.feet \
+                else (phys.joints, None)
         return self._final[key]
 
     def changed(self, signs: dict, before: dict, named: set) -> list:

@@ -74,6 +74,8 @@ def undo_camera(plane, cam, passes, depths, scale, solve, refit):
     if cam.get("principal_point") is not None:
         plane = aimed_at_pelvis(plane, cam["focal_px"], pixels_to_plane(np.array(cam["principal_point"])))
     points, s, solved = plane, scale, None
+    if not (scale is not None and np.isfinite(scale) and scale > 0):
+        return points, None, None      # no size to place the camera by: nothing undone
     for _ in range(passes):
         shrunk = orthographic_points(plane, depths, cam["focal_px"] / scale)
         s_new = refit(shrunk)

@@ -355,6 +355,8 @@ def _table_pivot(library, k, ranked, proportions, lengths, girdle_scale, pivotal
 
 def _fitted_pivot(k, ranked, proportions, lengths, girdle_scale, fit: Fit, options: Options) -> Pivot:
     scale = float(np.dot(fit.weights, fit.scale)) if options.rerank.scale == "fit" else None
+    if scale is not None and not (np.isfinite(scale) and scale > 0):
+        scale = None     # the fits see no size (a figure the postures cannot match): s from the torso
     return Pivot(k, ranked, proportions, lengths, girdle_scale, int(fit.postures[0]), fit.joints[0], fit, scale)
 
 

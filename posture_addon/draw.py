@@ -2,7 +2,6 @@
 
 import bpy
 
-from ..core.body import SEGMENTS
 from .physical_links import LINKS
 from .scene import joint_side, marker_objects
 
@@ -61,6 +60,3 @@ def unregister():
     if _handle is not None:
         bpy.types.SpaceView3D.draw_handler_remove(_handle, 'WINDOW')
         _handle = None
-
-
-SEGMENTS = SEGMENTS

@@ -16,6 +16,7 @@ from mathutils import Matrix, Vector
 from ..core.builtin import default_cache_dir
 from ..core.errors import BadInput
 from ..core.library import PostureLibrary, build_library, load_library
+from .scene import world_to_library
 
 _CACHE = {"key": None, "library": None, "label": "", "pinned": False}
 
@@ -106,7 +107,8 @@ def _basis(pb, ch):
 
 
 def action_joints(ob, mapping, action, step=1):
-    """(F, 14, 3) joints in metres, Y up, of `action` played on armature `ob` (plain FK, no constraints)."""
+    """(F, 14, 3) joints of `action` played on armature `ob` (plain FK, no constraints), in core's
+    library frame."""
     from ..core.body import JOINTS
     fcurves = action_fcurves(action)
     start, end = (int(round(v)) for v in action.frame_range)
@@ -120,7 +122,6 @@ def action_joints(ob, mapping, action, step=1):
             b = b.parent
     order = [b.name for b in bones if b.name in needed]          # bones are listed parents first
     world = ob.matrix_world.copy()
-    metres = bpy.context.scene.unit_settings.scale_length or 1.0
     out = np.zeros((len(frames), len(JOINTS), 3))
     for f_i, frame in enumerate(frames):
         ch = _channel_values(fcurves, frame)
@@ -136,9 +137,8 @@ def action_joints(ob, mapping, action, step=1):
             bone, end_ = mapping.joints[joint]
             m = pose[bone]
             p = m.translation if end_ == "head" else m @ Vector((0.0, bones[bone].length, 0.0))
-            w = world @ p
-            out[f_i, j] = (w.x * metres, w.z * metres, -w.y * metres)   # Z up -> Y up
-    return out, frames
+            out[f_i, j] = world @ p
+    return world_to_library(out, bpy.context.scene.unit_settings.scale_length or 1.0), frames
 
 
 def _action_users(action, armatures):

@@ -15,9 +15,11 @@ import json
 
 import bpy
 import numpy as np
+from mathutils import Vector
 
 from ..core.body import JOINTS, SEGMENT_NAMES
 from ..core.errors import BadInput
+from ..core.retarget import segment_lengths
 
 
 def _sided(left_fmt, right_fmt, names):
@@ -203,15 +205,37 @@ def rest_joints(ob, mapping: Mapping) -> np.ndarray:
 
 def rest_segment_lengths(ob, mapping: Mapping) -> dict:
     """The rig's own segment lengths (armature units): the figure's segment_lengths."""
-    from ..core.body import SEGMENTS, JOINT_INDEX as J
-    j = rest_joints(ob, mapping)
-    out = {}
-    for name, p, c in SEGMENTS:
-        length = float(np.linalg.norm(j[J[c]] - j[J[p]]))
+    out = segment_lengths(rest_joints(ob, mapping))
+    for name, length in out.items():
         if length <= 1e-9:
             raise BadInput(f"Armature {ob.name!r}", f"the {name} has no length in the rest pose")
-        out[name] = length
     return out
+
+
+# ------------------------------------------------------------------ Rigify's IK/FK switch
+
+def rigify_switches(ob, mapping: Mapping) -> list:
+    """The pose bones holding the IK_FK switch of the mapped limbs: a generated Rigify rig keeps it
+    on '<limb>_parent' beside the FK control '<limb>_fk'."""
+    out = []
+    for s in SEGMENT_NAMES:
+        first = mapping.segments[s][0]
+        if "_upper_" in s and "_fk" in first:
+            pb = ob.pose.bones.get(first.replace("_fk", "_parent"))
+            if pb is not None and "IK_FK" in pb:
+                out.append(pb)
+    return out
+
+
+def use_fk_limbs(ob, mapping: Mapping):
+    """Let the posed FK controls move the limbs: a generated Rigify rig starts with them in IK (0)."""
+    for pb in rigify_switches(ob, mapping):
+        pb["IK_FK"] = 1.0
+
+
+def posing_note(ob) -> str:
+    """What the pose did beyond the mapped bones, for the operator's report."""
+    return "; Rigify limbs switched to FK" if rigify_switches(ob, resolve_mapping(ob)) else ""
 
 
 # ------------------------------------------------------------------ the mannequin
@@ -243,13 +267,10 @@ def mannequin_bones():
 
 
 def _box(head, tail, radius):
-    head, tail = np.array(head, float), np.array(tail, float)
-    axis = tail - head
-    axis /= np.linalg.norm(axis)
-    ref = np.array([0, 0, 1.0]) if abs(axis[2]) < 0.9 else np.array([1.0, 0, 0])
-    u = np.cross(axis, ref)
-    u /= np.linalg.norm(u)
-    v = np.cross(axis, u)
+    head, tail = Vector(head), Vector(tail)
+    axis = (tail - head).normalized()
+    u = axis.cross(Vector((0, 0, 1)) if abs(axis.z) < 0.9 else Vector((1, 0, 0))).normalized()
+    v = axis.cross(u)
     verts = []
     for end, shrink in ((head, 1.0), (tail, 0.8)):
         for a, b in ((1, 1), (-1, 1), (-1, -1), (1, -1)):

@@ -1,4 +1,6 @@
-"""The scene and core's frames: ONE conversion, here.
+"""The scene and core's frames: every conversion of the add-on between pixels, the
+reference camera, a rig's armature and the world is here. The maths of a rig's
+own frames is core.retarget's, the paper's image plane core.body's.
 
 The reference camera's own axes ARE core's camera frame (CONTRACT §2, §4): a
 Blender camera looks down its local -Z with local +X = image right and local
@@ -18,6 +20,17 @@ its ray from the camera onto the plane (x, y scaled by d / -z).
 Markers are empties parented to the camera, so moving the camera carries the
 photo and the figure with it; they are read back by projecting through the
 camera, so a marker moved off the plane (G in another view) still reads right.
+
+A posed rig is set upright before the camera (its rest "up" along the camera's
+up, its rest "left" along image right for the front view: core.retarget's
+armature -> camera) and then placed: orthographic, scaled by result.scale * k
+(pixels per unit times plane units per pixel) with the pelvis on the pelvis
+marker's ray at half the image distance; perspective, kept at its scale and slid
+along the pelvis ray to the depth where the rig's size in pixels equals
+result.scale.
+
+A rig's Actions are read in Blender's world (Z up, a rig faces -Y) and given to
+core's library in its frame (Y up, facing +Z, metres): world_to_library.
 """
 
 from __future__ import annotations
@@ -31,12 +44,17 @@ from mathutils import Matrix, Vector
 from ..core.body import JOINTS, MIRROR_JOINT, SEGMENT_NAMES
 from ..core.errors import BadInput
 from ..core.figure import FORMAT, parse_figure
+from ..core.retarget import ZUP_TO_YUP, camera_to_armature, object_matrix, object_rotation
 
 COLLECTION_NAME = "Posture"
 MARKER_PREFIX = "Posture."
 CAMERA_NAME = "Posture Camera"
 IMAGE_NAME = "Posture Image"
 MARKERS = "Posture markers"          # the `where` of BadInput raised about markers
+# No rectilinear lens sees much wider than 130 degrees across the diagonal (the widest made are
+# about 9 mm on a full-frame camera): a shorter focal length is a typo or a fisheye, which the
+# perspective camera does not model.
+MAX_FIELD_OF_VIEW = 150.0            # degrees, diagonal
 
 
 def joint_side(name: str) -> str:
@@ -91,6 +109,23 @@ class ImagePlane:
         """World directions of core's camera axes: world_dir = R @ core_dir."""
         return np.array(self.matrix.to_3x3())
 
+    # a rig before the camera (see module doc)
+    def armature_rotation(self, rest) -> np.ndarray:
+        """World rotation of a rig's object standing upright before the camera, from its rest joints."""
+        return object_rotation(self.rotation(), rest)
+
+    def armature_placement(self, result_scale, pelvis_px, rest, pelvis_pose, object_scale):
+        """(4x4 world matrix, scale) of a rig whose armature-space pelvis `pelvis_pose` lands on the
+        pelvis marker; object_scale is the rig's scale now (kept by a perspective camera)."""
+        if self.ortho:
+            scale = float(result_scale) * self.k
+            depth = self.distance / 2.0
+        else:
+            scale = float(object_scale)
+            depth = scale * self.distance / (self.k * float(result_scale))
+        pelvis_world = np.array(self.pixels_to_world(pelvis_px, depth))
+        return object_matrix(self.armature_rotation(rest), scale, pelvis_world, pelvis_pose), scale
+
     def ray_to_pixels(self, origin, direction):
         """Where a world ray meets the image plane, in pixels; None if it misses."""
         o = np.array(self.matrix_inv @ Vector(origin))
@@ -108,6 +143,25 @@ def ray_plane_pixels(origin_local, direction_local, plane: ImagePlane):
         return None
     hit = np.asarray(origin_local, dtype=np.float64) + t * np.asarray(direction_local, dtype=np.float64)
     return plane.local_to_pixels(hit)
+
+
+def joints_to_armature(joints3d, rest) -> np.ndarray:
+    """core's joints3d (camera frame) in the armature space of a rig with `rest` joints."""
+    return np.asarray(joints3d) @ camera_to_armature(rest).T
+
+
+def world_to_library(points, metres=1.0) -> np.ndarray:
+    """Blender world points (Z up, a rig facing -Y) in core's library frame (Y up, facing +Z), metres."""
+    return np.asarray(points) @ ZUP_TO_YUP.T * metres
+
+
+def check_focal(focal_px, width, height):
+    """BadInput for a perspective focal length wider than any photo's (MAX_FIELD_OF_VIEW)."""
+    shortest = math.hypot(width, height) / 2.0 / math.tan(math.radians(MAX_FIELD_OF_VIEW / 2.0))
+    if focal_px < shortest:
+        raise BadInput("Reference camera", f"a focal length of {focal_px:g} px sees more than "
+                                           f"{MAX_FIELD_OF_VIEW:g} degrees across a {width} x {height} image: "
+                                           f"a photo's is at least {math.ceil(shortest)} px")
 
 
 def image_plane(scene) -> ImagePlane:
@@ -301,6 +355,7 @@ def figure_dict_from_scene(scene, segment_lengths=None, plane: ImagePlane | None
     if segment_lengths:
         data["segment_lengths"] = {n: float(segment_lengths[n]) for n in SEGMENT_NAMES if n in segment_lengths}
     if s.camera is not None and s.camera.data.type == 'PERSP':
+        check_focal(s.focal_px, s.image_width, s.image_height)
         data["camera"] = {"focal_px": float(s.focal_px),
                           "principal_point": [float(plane.cx), float(plane.cy)]}
     return data

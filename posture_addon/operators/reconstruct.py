@@ -5,6 +5,7 @@ from bpy.props import IntProperty, StringProperty
 
 from ...core.errors import BadInput
 from .. import reconstruction as rc
+from ..rigs import posing_note
 from ._base import guarded
 
 
@@ -35,7 +36,8 @@ class POSTURE_OT_reconstruct(bpy.types.Operator):
     def execute(self, context):
         def run():
             rc.run(context, candidate=None if self.candidate < 0 else self.candidate)
-            return f"Posed with {context.window_manager.posture.result_info}"
+            note = posing_note(rc.target_armature(context))
+            return f"Posed with {context.window_manager.posture.result_info}{note}"
         return guarded(self, run)
 
 

@@ -11,7 +11,13 @@ from .. import scene as sc
 from ._base import guarded
 
 
-def _load_image(path):
+def _check_camera(scene, projection, width, height):
+    if projection == 'PERSP':
+        sc.check_focal(scene.posture.focal_px, width, height)
+
+
+def _load_image(path, scene, projection):
+    """The image, checked (with the camera it will get) before the scene changes."""
     if not os.path.isfile(path):
         raise BadInput(path, "no such image file")
     before = set(bpy.data.images)
@@ -19,11 +25,15 @@ def _load_image(path):
         image = bpy.data.images.load(path, check_existing=True)
     except RuntimeError as exc:
         raise BadInput(path, f"cannot read the image ({exc})") from None
-    w, h = image.size
-    if w <= 0 or h <= 0:
+    try:
+        w, h = image.size
+        if w <= 0 or h <= 0:
+            raise BadInput(path, "cannot read the image (unknown format or empty)")
+        _check_camera(scene, projection, w, h)
+    except BadInput:
         if image not in before:
             bpy.data.images.remove(image)
-        raise BadInput(path, "cannot read the image (unknown format or empty)")
+        raise
     return image
 
 
@@ -60,10 +70,10 @@ class POSTURE_OT_load_image(bpy.types.Operator, ImportHelper):
     def execute(self, context):
         def run():
             path = bpy.path.abspath(self.filepath)
-            image = _load_image(path)
             scene = context.scene
-            if self.projection != 'KEEP':
-                scene.posture.projection = self.projection
+            projection = scene.posture.projection if self.projection == 'KEEP' else self.projection
+            image = _load_image(path, scene, projection)
+            scene.posture.projection = projection
             scene.posture.image = image
             _reconfigure(scene, image.size[0], image.size[1])
             return f"Reference image {image.size[0]} x {image.size[1]} px"
@@ -81,6 +91,7 @@ class POSTURE_OT_update_camera(bpy.types.Operator):
             s = context.scene.posture
             if s.image_width <= 0 or s.image_height <= 0:
                 raise BadInput("Reference camera", "load a reference image or import a figure first")
+            _check_camera(context.scene, s.projection, s.image_width, s.image_height)
             _reconfigure(context.scene, s.image_width, s.image_height)
         return guarded(self, run)
 

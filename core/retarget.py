@@ -177,15 +177,17 @@ def chain_rotations(r, rest_vectors, share='RIGID') -> list:
     return [correction @ q for q in qs]
 
 
-def bone_basis(pose, rest, parent_pose=None, parent_rest=None) -> np.ndarray:
-    """The basis (local) rotation giving a bone the armature-space rotation `pose`.
+def bone_rotations(r, rest, parent_pose=None, parent_rest=None):
+    """(pose, basis) of a bone turned by r: its armature-space rotation r @ rest, and the basis
+    (local) rotation that gives it.
 
     rest: the bone's rest rotation; parent_pose, parent_rest: its parent's posed and rest
     rotations (None for a bone without a parent or one that does not inherit rotation).
     """
+    pose = r @ rest
     if parent_pose is None:
-        return rest.T @ pose
-    return (parent_pose @ parent_rest.T @ rest).T @ pose
+        return pose, rest.T @ pose
+    return pose, (parent_pose @ parent_rest.T @ rest).T @ pose
 
 
 def segment_lengths(joints) -> dict:

@@ -16,7 +16,7 @@ from mathutils import Matrix, Vector
 from ..core.builtin import default_cache_dir
 from ..core.errors import BadInput
 from ..core.library import PostureLibrary, build_library, load_library
-from .scene import world_to_library
+from .scene import armature_to_world, world_to_library
 
 _CACHE = {"key": None, "library": None, "label": "", "pinned": False}
 
@@ -121,7 +121,6 @@ def action_joints(ob, mapping, action, step=1):
             needed.add(b.name)
             b = b.parent
     order = [b.name for b in bones if b.name in needed]          # bones are listed parents first
-    world = ob.matrix_world.copy()
     out = np.zeros((len(frames), len(JOINTS), 3))
     for f_i, frame in enumerate(frames):
         ch = _channel_values(fcurves, frame)
@@ -137,8 +136,9 @@ def action_joints(ob, mapping, action, step=1):
             bone, end_ = mapping.joints[joint]
             m = pose[bone]
             p = m.translation if end_ == "head" else m @ Vector((0.0, bones[bone].length, 0.0))
-            out[f_i, j] = world @ p
-    return world_to_library(out, bpy.context.scene.unit_settings.scale_length or 1.0), frames
+            out[f_i, j] = p
+    metres = bpy.context.scene.unit_settings.scale_length or 1.0
+    return world_to_library(armature_to_world(ob, out), metres), frames
 
 
 def _action_users(action, armatures):

@@ -20,10 +20,13 @@ import numpy as np
 from mathutils import Matrix
 
 from ..core.body import JOINT_INDEX as J
-from ..core.retarget import LIMBS, bone_basis, chain_rotations, segment_rotations
+from ..core.retarget import LIMBS, bone_rotations, chain_rotations, segment_rotations
 from ..core.retarget import camera_to_armature as _camera_to_armature
-from ..core.retarget import object_rotation, torso_frame, unit  # noqa: F401  (feet.py, tools/demo.py)
 from .rigs import rest_joints, use_fk_limbs
+from .scene import armature_to_world
+
+# feet.py and tools/demo.py import these from here until they call core.retarget themselves
+from ..core.retarget import object_rotation, torso_frame, unit  # noqa: F401
 
 # parents first: each level reads the pose of the one before
 LEVELS = (("torso",),
@@ -32,7 +35,8 @@ LEVELS = (("torso",),
 
 
 def camera_to_armature(plane_rotation, rest):
-    """3x3 taking core camera-frame vectors to armature space (the name reconstruction.py calls)."""
+    """core.retarget.camera_to_armature(rest) by the name and arguments reconstruction.py and
+    tools/demo.py call (the camera's rotation cancels out)."""
     return _camera_to_armature(rest)
 
 
@@ -73,19 +77,17 @@ def apply_pose(ob, mapping, target_arm, share='RIGID', view_layer=None):
             for bname, r in zip(chain, chain_rotations(rots[seg], vectors, share)):
                 bone, pb = bones[bname], pbs[bname]
                 rest = _rot3(bone.matrix_local)
-                want = r @ rest
                 parent = bone.parent
                 if parent is None or not bone.use_inherit_rotation:
-                    basis = bone_basis(want, rest)
+                    posed[bname], basis = bone_rotations(r, rest)
                 else:
                     parent_pose = posed.get(parent.name)
                     if parent_pose is None:
                         parent_pose = _rot3(pbs[parent.name].matrix)
-                    basis = bone_basis(want, rest, parent_pose, _rot3(parent.matrix_local))
+                    posed[bname], basis = bone_rotations(r, rest, parent_pose, _rot3(parent.matrix_local))
                 pb.location = (0.0, 0.0, 0.0)
                 pb.scale = (1.0, 1.0, 1.0)
                 _set_rotation(pb, basis)
-                posed[bname] = want
     if view_layer is not None:
         view_layer.update()
     return posed
@@ -94,7 +96,7 @@ def apply_pose(ob, mapping, target_arm, share='RIGID', view_layer=None):
 def place_armature(ob, plane, result, rest, pelvis_pose):
     """Put the armature before the reference camera so its joints fall on the markers; returns its scale."""
     matrix, scale = plane.armature_placement(result.scale, result.pelvis_px, rest, pelvis_pose,
-                                             float(np.mean(ob.matrix_world.to_scale())))
+                                             sum(ob.matrix_world.to_scale()) / 3.0)
     ob.matrix_world = Matrix(matrix.tolist())
     return scale
 
@@ -102,9 +104,7 @@ def place_armature(ob, plane, result, rest, pelvis_pose):
 def posed_joints(ob, mapping, world=True):
     """(14, 3) joints of the evaluated pose (world space, or armature space)."""
     out = np.zeros((14, 3))
-    mw = ob.matrix_world
     for name, (bone, end) in mapping.joints.items():
         pb = ob.pose.bones[bone]
-        p = pb.head if end == "head" else pb.tail
-        out[J[name]] = mw @ p if world else p
-    return out
+        out[J[name]] = pb.head if end == "head" else pb.tail
+    return armature_to_world(ob, out) if world else out

@@ -44,7 +44,7 @@ from mathutils import Matrix, Vector
 from ..core.body import JOINTS, MIRROR_JOINT, SEGMENT_NAMES
 from ..core.errors import BadInput
 from ..core.figure import FORMAT, parse_figure
-from ..core.retarget import ZUP_TO_YUP, camera_to_armature, object_matrix, object_rotation
+from ..core.retarget import ZUP_TO_YUP, object_matrix, object_rotation
 
 COLLECTION_NAME = "Posture"
 MARKER_PREFIX = "Posture."
@@ -145,9 +145,11 @@ def ray_plane_pixels(origin_local, direction_local, plane: ImagePlane):
     return plane.local_to_pixels(hit)
 
 
-def joints_to_armature(joints3d, rest) -> np.ndarray:
-    """core's joints3d (camera frame) in the armature space of a rig with `rest` joints."""
-    return np.asarray(joints3d) @ camera_to_armature(rest).T
+def armature_to_world(ob, points) -> np.ndarray:
+    """(..., 3) points of armature `ob`'s space in the world."""
+    points = np.asarray(points, dtype=np.float64)
+    m = ob.matrix_world
+    return np.array([m @ Vector(p) for p in points.reshape(-1, 3)]).reshape(points.shape)
 
 
 def world_to_library(points, metres=1.0) -> np.ndarray:

@@ -187,12 +187,20 @@ def test_rest_hinge_natural_bend_and_straight_limb_keeps_rest_twist():
         assert np.allclose(rots[name], turn, atol=1e-9), name
 
 
-def test_bone_basis_and_object_matrix():
+def test_bone_rotations_and_object_matrix():
     rng = np.random.default_rng(7)
-    pose, rest, parent_pose, parent_rest = (random_rotation(rng) for _ in range(4))
-    assert np.allclose(rest @ rt.bone_basis(pose, rest), pose)
-    basis = rt.bone_basis(pose, rest, parent_pose, parent_rest)
-    assert np.allclose(parent_pose @ parent_rest.T @ rest @ basis, pose)
-    m = rt.object_matrix(pose, 2.5, [1.0, 2, 3], [0.1, -0.2, 0.3])
+    r, rest, parent_pose, parent_rest = (random_rotation(rng) for _ in range(4))
+    pose, basis = rt.bone_rotations(r, rest)
+    assert np.allclose(pose, r @ rest) and np.allclose(rest @ basis, pose)
+    pose, basis = rt.bone_rotations(r, rest, parent_pose, parent_rest)
+    assert np.allclose(parent_pose @ parent_rest.T @ rest @ basis, pose)      # Blender's bone chain
+    m = rt.object_matrix(r, 2.5, [1.0, 2, 3], [0.1, -0.2, 0.3])
     assert np.allclose(m[:3, :3] @ [0.1, -0.2, 0.3] + m[:3, 3], [1, 2, 3])
-    assert np.allclose(m[:3, :3], 2.5 * pose) and np.array_equal(m[3], [0, 0, 0, 1])
+    assert np.allclose(m[:3, :3], 2.5 * r) and np.array_equal(m[3], [0, 0, 0, 1])
+
+
+def test_segment_lengths_are_the_rig_proportions():
+    lengths = rt.segment_lengths(REST_ZUP)
+    assert list(lengths) == [s for s, _, _ in SEGMENTS]
+    assert lengths["torso"] == pytest.approx(0.5) and lengths["left_upper_arm"] == pytest.approx(0.28)
+    assert lengths["left_lower_leg"] == pytest.approx(math.hypot(0.01, 0.43))

@@ -125,3 +125,31 @@ def test_overlay_lines(clean, tmp_path, library):
     assert len(lines) == 13 - 2          # 9 segments + 4 girdle links, minus the two at the right knee
     colours = {c for _, _, c in lines}
     assert pa.draw.COLOURS["left"] in colours and pa.draw.COLOURS["right"] in colours
+
+
+def test_scene_frames_rig_placement_and_library(clean, tmp_path):
+    """scene.py's conversions of a rig: upright before the camera, its pelvis on the pelvis ray,
+    and its world joints in core's library frame (Y up, facing +Z)."""
+    pkg = h.load_package()
+    pa, body = pkg.posture_addon, pkg.core.body
+    h.png(str(tmp_path / "ref.png"))
+    bpy.ops.posture.load_image(filepath=str(tmp_path / "ref.png"))
+    bpy.ops.posture.create_mannequin()
+    ob = clean.scene.posture.armature
+    mapping = pa.rigs.resolve_mapping(ob)
+    rest = pa.rigs.rest_joints(ob, mapping)
+    plane = pa.scene.image_plane(clean.scene)
+    rot = plane.armature_rotation(rest)
+    # the rig's up (armature +Z) is the camera's up; its left (+X) is image right
+    assert np.allclose(rot @ [0, 0, 1], plane.rotation()[:, 1])
+    assert np.allclose(rot @ [1, 0, 0], plane.rotation()[:, 0])
+    pelvis = rest[body.JOINT_INDEX["pelvis"]]
+    matrix, scale = plane.armature_placement(200.0, (250.0, 310.0), rest, pelvis, 1.0)
+    assert scale == pytest.approx(200.0 * plane.k)
+    world = matrix[:3, :3] @ pelvis + matrix[:3, 3]
+    assert np.allclose(plane.world_to_pixels(world), (250.0, 310.0), atol=1e-6)
+    # the mannequin faces -Y in Blender's world: +Z in core's library frame, in metres
+    clean.view_layer.update()
+    joints = pa.scene.world_to_library(pa.pose.posed_joints(ob, mapping), 2.0)
+    assert np.allclose(body.facing(joints), [0, 0, 1], atol=1e-6)
+    assert joints[body.JOINT_INDEX["neck"], 1] - joints[body.JOINT_INDEX["pelvis"], 1] == pytest.approx(2 * 0.5)

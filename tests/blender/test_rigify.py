@@ -34,12 +34,27 @@ def library(posture):
     return h.library_of(h.mannequin_postures(300, seed=1))
 
 
+def registered_classes():
+    def walk(cls):
+        for sub in cls.__subclasses__():
+            yield sub
+            yield from walk(sub)
+    bases = (bpy.types.Panel, bpy.types.Operator, bpy.types.PropertyGroup, bpy.types.Menu, bpy.types.UIList)
+    return {c for base in bases for c in walk(base) if getattr(c, "is_registered", False)}
+
+
 @pytest.fixture
 def rigify(clean):
+    """Rigify enabled for one test. bpy 4.5 as a module hangs at exit while classes are registered:
+    afterwards Rigify is disabled and what a generated rig's UI script registered (which disabling
+    leaves) is unregistered."""
     import addon_utils
+    before = registered_classes()
     addon_utils.enable("rigify", default_set=True)
     yield clean
-    addon_utils.disable("rigify", default_set=True)    # bpy 4.5 as a module hangs at exit with add-ons registered
+    addon_utils.disable("rigify", default_set=True)
+    for cls in registered_classes() - before:
+        bpy.utils.unregister_class(cls)
 
 
 def generate_rig(ctx):

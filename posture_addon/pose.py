@@ -21,23 +21,13 @@ from mathutils import Matrix
 
 from ..core.body import JOINT_INDEX as J
 from ..core.retarget import LIMBS, bone_rotations, chain_rotations, segment_rotations
-from ..core.retarget import camera_to_armature as _camera_to_armature
 from .rigs import rest_joints, use_fk_limbs
 from .scene import armature_to_world
-
-# feet.py and tools/demo.py import these from here until they call core.retarget themselves
-from ..core.retarget import object_rotation, torso_frame, unit  # noqa: F401
 
 # parents first: each level reads the pose of the one before
 LEVELS = (("torso",),
           tuple(f"{s}_upper_{limb}" for s, limb in LIMBS),
           tuple(f"{s}_lower_{limb}" for s, limb in LIMBS))
-
-
-def camera_to_armature(plane_rotation, rest):
-    """core.retarget.camera_to_armature(rest) by the name and arguments reconstruction.py and
-    tools/demo.py call (the camera's rotation cancels out)."""
-    return _camera_to_armature(rest)
 
 
 def _rot3(m):

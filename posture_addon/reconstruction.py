@@ -17,7 +17,8 @@ from ..core.body import SEGMENT_NAMES
 from ..core.errors import BadInput
 from ..core.reconstruct import Options, Solve, reconstruct, resolve
 from . import library as library_mod
-from .pose import apply_pose, camera_to_armature, place_armature
+from ..core.retarget import camera_to_armature
+from .pose import apply_pose, place_armature
 from .rigs import Mapping, resolve_mapping, rest_joints, rest_segment_lengths
 from .scene import ImagePlane, figure_from_scene, image_plane
 
@@ -75,7 +76,7 @@ def gather(context, armature=None) -> Plan:
 
 def write(context, plan: Plan, result):
     ob = plan.armature
-    to_arm = camera_to_armature(plan.plane.rotation(), plan.rest)
+    to_arm = camera_to_armature(plan.rest)
     target = np.asarray(result.joints3d) @ to_arm.T
     apply_pose(ob, plan.mapping, target, ob.posture.torso_share, context.view_layer)
     bone, end = plan.mapping.joints["pelvis"]

@@ -66,17 +66,23 @@ def joint_side(name: str) -> str:
 class ImagePlane:
     """Pixels <-> camera-local <-> world, for one reference camera (see module doc)."""
 
-    def __init__(self, camera, width, height, distance, focal_px=None, principal=None):
+    def __init__(self, camera, width, height, distance):
         self.camera = camera
         self.width, self.height = float(width), float(height)
         self.distance = float(distance)
         self.ortho = camera.data.type == 'ORTHO'
+        longer = max(self.width, self.height)
         if self.ortho:
-            self.k = camera.data.ortho_scale / max(self.width, self.height)
+            self.k = camera.data.ortho_scale / longer
             self.cx, self.cy = self.width / 2.0, self.height / 2.0
+            self.focal_px = None
         else:
-            self.k = self.distance / float(focal_px)
-            self.cx, self.cy = principal if principal is not None else (self.width / 2.0, self.height / 2.0)
+            # read from the camera as it is (sensor fit AUTO: the sensor spans the longer side), so
+            # markers are read back through the camera that placed them, whatever the panel now says
+            self.focal_px = camera.data.lens * longer / camera.data.sensor_width
+            self.k = self.distance / self.focal_px
+            self.cx = self.width / 2.0 - camera.data.shift_x * longer
+            self.cy = self.height / 2.0 + camera.data.shift_y * longer
         self.matrix = camera.matrix_world.copy()
         self.matrix.normalize()   # no scale: the camera frame is orthonormal
         self.matrix_inv = self.matrix.inverted()
@@ -174,8 +180,7 @@ def image_plane(scene) -> ImagePlane:
         raise BadInput("Reference camera", "there is none: load a reference image or import a figure first")
     if s.image_width <= 0 or s.image_height <= 0:
         raise BadInput("Reference camera", "the reference image size is unknown: load a reference image")
-    principal = tuple(s.principal_point) if s.use_principal_point else None
-    return ImagePlane(cam, s.image_width, s.image_height, s.image_distance, s.focal_px, principal)
+    return ImagePlane(cam, s.image_width, s.image_height, s.image_distance)
 
 
 # ------------------------------------------------------------------ camera and image
@@ -357,8 +362,8 @@ def figure_dict_from_scene(scene, segment_lengths=None, plane: ImagePlane | None
     if segment_lengths:
         data["segment_lengths"] = {n: float(segment_lengths[n]) for n in SEGMENT_NAMES if n in segment_lengths}
     if s.camera is not None and s.camera.data.type == 'PERSP':
-        check_focal(s.focal_px, s.image_width, s.image_height)
-        data["camera"] = {"focal_px": float(s.focal_px),
+        check_focal(plane.focal_px, s.image_width, s.image_height)
+        data["camera"] = {"focal_px": float(plane.focal_px),
                           "principal_point": [float(plane.cx), float(plane.cy)]}
     return data
 

@@ -53,17 +53,18 @@ def samples_ready(folder: Path, size: int) -> bool:
     return all((folder / e[key]).exists() for e in data["samples"] for key in ("image", "figure", "truth"))
 
 
-def _place_pose(pa, ob, joints_cam, plane, scale, pelvis_world, view_layer):
+def _place_pose(pkg, ob, joints_cam, plane, scale, pelvis_world, view_layer):
     """Pose mannequin `ob` with joints in the reference camera's frame (CONTRACT §2), pelvis at pelvis_world."""
     from mathutils import Matrix
+    pa = pkg.posture_addon
     mapping = pa.rigs.resolve_mapping(ob)
     rest = pa.rigs.rest_joints(ob, mapping)
-    to_arm = pa.pose.camera_to_armature(plane.rotation(), rest)
+    to_arm = pkg.core.retarget.camera_to_armature(rest)
     pa.pose.apply_pose(ob, mapping, np.asarray(joints_cam) @ to_arm.T, 'RIGID', view_layer)
     bone, end = mapping.joints["pelvis"]
     pb = ob.pose.bones[bone]
     pelvis_pose = np.array(pb.head if end == "head" else pb.tail)
-    rot = pa.pose.object_rotation(plane.rotation(), rest)
+    rot = pkg.core.retarget.object_rotation(plane.rotation(), rest)
     m = np.eye(4)
     m[:3, :3] = rot * scale
     m[:3, 3] = np.asarray(pelvis_world) - scale * rot @ pelvis_pose
@@ -160,7 +161,7 @@ def demo_sample(pkg, lib, folder: Path, entry: dict, out: Path, tmp: Path, size:
 
     # the ghost: the true pose at the reconstruction's scale, pelvis on the reconstructed pelvis
     pelvis_world = posed[JI["pelvis"]]
-    _place_pose(pa, ghost, true3d, plane, scale, pelvis_world, context.view_layer)
+    _place_pose(pkg, ghost, true3d, plane, scale, pelvis_world, context.view_layer)
     depsgraph = context.evaluated_depsgraph_get()
     body_rec, body_ghost = B.body_of(ob), B.body_of(ghost)
     verts = np.vstack([B.body_vertices(body_rec, depsgraph), B.body_vertices(body_ghost, depsgraph)])

@@ -44,17 +44,26 @@ def test_update_camera_and_reconstruct_refuse_a_tiny_focal_length(clean, tmp_pat
     s.projection, s.focal_px = 'PERSP', focal
     refused(ctx, bpy.ops.posture.update_camera)
     assert bpy.ops.posture.reconstruct() == {'FINISHED'}    # the camera is still the orthographic one
-    # a figure that brings the focal length with it gets a perspective camera; Reconstruct refuses it
+    # a figure that brings such a focal length with it is refused on import (core's figure rules)
     bpy.ops.wm.read_factory_settings(use_empty=True)
     points = h.project(library.joints[7].astype(float), 2)
     path = h.figure_json(str(tmp_path / "fig.json"), points, 2)
     data = json.load(open(path))
     data["camera"] = {"focal_px": focal}
     json.dump(data, open(path, "w"))
+    before = h.scene_state(ctx)
+    with pytest.raises(RuntimeError, match="camera.focal_px"):
+        bpy.ops.posture.import_figure(filepath=path)
+    assert h.scene_state(ctx) == before
+    # a perspective reference camera whose lens is then set too short on the camera itself:
+    # Reconstruct and Export refuse it
+    data["camera"] = {"focal_px": 1000.0}
+    json.dump(data, open(path, "w"))
     assert bpy.ops.posture.import_figure(filepath=path) == {'FINISHED'}
     h.load_package().posture_addon.library.set_library(library, "test")
     bpy.ops.posture.create_mannequin()
     assert ctx.scene.posture.camera.data.type == 'PERSP'
+    ctx.scene.posture.camera.data.lens = 1.0           # Blender's shortest: 16.7 px here
     refused(ctx, bpy.ops.posture.reconstruct)
     refused(ctx, bpy.ops.posture.export_figure, filepath=str(tmp_path / "out.json"))
 

@@ -1,7 +1,7 @@
 """Random bad input against the command line, counted by outcome (issue: reliability).
 
-Runs N mutated cases (figures, libraries, positions files, BVH text, options; the strategies of
-tests/test_fuzz.py) through `core.cli.main` in process and prints how many ended in each outcome:
+Runs N mutated cases (figures, contract-valid figures at odd sizes, places and cameras, libraries,
+positions files, BVH text, options; the strategies of tests/test_fuzz.py) through `core.cli.main` in process and prints how many ended in each outcome:
 exit 0 with strict finite JSON, exit 2 with one line per bad input, and the failures the contract
 forbids (exit 1, a traceback, a non-finite number, a clobbered path, a message of several lines).
 
@@ -24,9 +24,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from hypothesis import HealthCheck, Phase, given, seed, settings, strategies as st  # noqa: E402
 
 from tests.test_fuzz import (PREVIOUS, _LIBRARY, _strict, _finite_numbers, mutated_bvh, mutated_figure,  # noqa: E402
-                             mutated_library, run_main, snapshot, valid_figure)
+                             mutated_library, plausible_figure, run_main, snapshot, valid_figure)
 
-KINDS = ("figures", "library", "positions", "bvh")
+KINDS = ("figures", "plausible", "library", "positions", "bvh")
 
 
 def outcome(status, stderr, outputs, before, after, n_inputs) -> str:
@@ -54,9 +54,10 @@ def case(data, *, kind, counts, keep=None):
         d = Path(d)
         lib, out = d / "lib.npz", d / "out.jsonl"
         n_inputs = 1
-        if kind == "figures":
+        if kind in ("figures", "plausible"):
             _LIBRARY.save(lib)
-            figures = data.draw(st.lists(mutated_figure(), min_size=1, max_size=3))
+            figures = data.draw(st.lists(mutated_figure() if kind == "figures" else plausible_figure(),
+                                         min_size=1, max_size=3))
             paths = [d / f"fig{n}.json" for n in range(len(figures))]
             for p, raw in zip(paths, figures):
                 p.write_bytes(raw)

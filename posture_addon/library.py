@@ -15,7 +15,7 @@ from mathutils import Matrix, Vector
 
 from ..core.builtin import default_cache_dir
 from ..core.errors import BadInput
-from ..core.library import PostureLibrary, build_library, load_library
+from ..core.library import BUILTIN, PostureLibrary, open_library
 from .scene import armature_to_world, world_to_library
 
 _CACHE = {"key": None, "library": None, "label": "", "pinned": False}
@@ -207,24 +207,19 @@ def build(scene, wm=None, force=False):
         wm.progress_begin(0, 100)
     try:
         if s.library_source == 'BUILTIN':
-            from ..core.builtin import load_builtin_library
-            lib, label = load_builtin_library(cache_dir()), "Built-in"
+            lib, label = open_library([BUILTIN], cache_dir=cache_dir()), "Built-in"
         elif s.library_source == 'LIBRARY':
             if not s.library_file.strip():
                 raise BadInput("Library file", "none chosen")
-            lib = load_library(bpy.path.abspath(s.library_file))
+            lib = open_library([bpy.path.abspath(s.library_file)], allow_build=False)
             label = os.path.basename(s.library_file)
         elif s.library_source == 'FILES':
             paths = _paths(scene)
             if not paths:
                 raise BadInput("BVH files", "none chosen: add BVH files or a folder")
             files = _files(paths)
-            lib = PostureLibrary.empty()
-            unit = s.library_unit.strip() or None
-            for i, f in enumerate(files):
-                lib.add(build_library([f], step=s.library_step, unit=unit))
-                if begin:
-                    wm.progress_update(int(100 * (i + 1) / len(files)))
+            progress = (lambda done, total, name: wm.progress_update(int(100 * done / total))) if begin else None
+            lib = open_library(files, step=s.library_step, unit=s.library_unit.strip() or None, progress=progress)
             label = f"{len(files)} file{'s' if len(files) != 1 else ''}"
         else:
             n = max(1, len(bpy.data.actions))

@@ -17,7 +17,8 @@ import bpy
 import numpy as np
 from mathutils import Vector
 
-from ..core.body import JOINTS, SEGMENT_NAMES
+from ..core.body import JOINTS, SEGMENT_NAMES, SEGMENTS
+from ..core.bvh import map_joints
 from ..core.errors import BadInput
 from ..core.retarget import segment_lengths
 
@@ -113,6 +114,30 @@ def detect_preset(bone_names) -> str | None:
     return None
 
 
+def name_table_mapping(ob) -> Mapping | None:
+    """A rig no preset knows, mapped by core's BVH name table (core.bvh.map_joints: CMU, Mixamo,
+    Unity/Unreal, CC and the _L/.R forms): a joint is the head of its bone, and a segment the chain
+    of bones from its parent joint's bone down to its child joint's. None where a joint is not
+    found or a child bone does not hang below its parent's."""
+    bones = ob.data.bones
+    names = [b.name for b in bones]
+    try:
+        index = map_joints(names)
+    except BadInput:
+        return None
+    joint_bone = {j: names[index[j]] for j in JOINTS}
+    segments = {}
+    for segment, parent, child in SEGMENTS:
+        chain, b = [], bones[joint_bone[child]].parent
+        while b is not None and b.name != joint_bone[parent]:
+            chain.append(b.name)
+            b = b.parent
+        if b is None:
+            return None
+        segments[segment] = [joint_bone[parent]] + chain[::-1]
+    return Mapping(segments, {j: (joint_bone[j], "head") for j in JOINTS}, "NAMES")
+
+
 def table_mapping(ob) -> dict:
     rows = {row.name: [b.strip() for b in row.bones.split(",") if b.strip()] for row in ob.posture.bone_map}
     return {s: rows.get(s, []) for s in SEGMENT_NAMES}
@@ -151,6 +176,9 @@ def resolve_mapping(ob) -> Mapping:
         found = detect_preset(names)
         if found is not None:
             return preset_mapping(found, names)
+        by_names = name_table_mapping(ob) if not any(r.bones.strip() for r in ob.posture.bone_map) else None
+        if by_names is not None:
+            return by_names
     segments = table_mapping(ob)
     unmapped = [s for s in SEGMENT_NAMES if not segments[s]]
     if unmapped:

@@ -82,3 +82,36 @@ def test_mannequin_detected_by_names(clean):
     assert {r.name: r.bones for r in ob.posture.bone_map}["torso"] == "Torso"
     body = [o for o in bpy.data.objects if o.type == 'MESH' and o.parent == ob]
     assert body and body[0].modifiers[0].object == ob
+
+
+def unreal_bones():
+    """Unreal Engine mannequin names (no Posture preset), metres, Z up, facing -Y, with twist bones."""
+    b = {"pelvis": ((0, 0, 1.0), (0, 0, 1.1), None),
+         "spine_01": ((0, 0, 1.1), (0, 0, 1.25), "pelvis"),
+         "spine_02": ((0, 0, 1.25), (0, 0, 1.4), "spine_01"),
+         "spine_03": ((0, 0, 1.4), (0, 0, 1.5), "spine_02"),
+         "neck_01": ((0, 0, 1.5), (0, 0, 1.6), "spine_03")}
+    for s, x in (("l", 1), ("r", -1)):
+        b[f"clavicle_{s}"] = ((x * 0.03, 0, 1.46), (x * 0.17, 0, 1.46), "spine_03")
+        b[f"upperarm_{s}"] = ((x * 0.17, 0, 1.46), (x * 0.30, 0, 1.44), f"clavicle_{s}")
+        b[f"upperarm_twist_01_{s}"] = ((x * 0.30, 0, 1.44), (x * 0.43, 0, 1.42), f"upperarm_{s}")
+        b[f"lowerarm_{s}"] = ((x * 0.43, 0, 1.42), (x * 0.68, 0, 1.40), f"upperarm_twist_01_{s}")
+        b[f"hand_{s}"] = ((x * 0.68, 0, 1.40), (x * 0.76, 0, 1.40), f"lowerarm_{s}")
+        b[f"thigh_{s}"] = ((x * 0.09, 0, 0.96), (x * 0.10, 0, 0.54), "pelvis")
+        b[f"calf_{s}"] = ((x * 0.10, 0, 0.54), (x * 0.10, 0.02, 0.10), f"thigh_{s}")
+        b[f"foot_{s}"] = ((x * 0.10, 0.02, 0.10), (x * 0.10, -0.12, 0.02), f"calf_{s}")
+    return b
+
+
+def test_unknown_rig_mapped_by_the_bvh_name_table(clean, tmp_path, library):
+    """No preset knows Unreal's names: core's BVH name table maps them, twist bones included."""
+    ctx = clean
+    setup_scene(ctx, tmp_path, library, index=5, k=3)
+    ob = h.make_armature(ctx, "SK_Mannequin", unreal_bones())
+    pa = h.load_package().posture_addon
+    mapping = pa.rigs.resolve_mapping(ob)
+    assert mapping.preset == "NAMES"
+    assert mapping.segments["left_upper_arm"] == ["upperarm_l", "upperarm_twist_01_l"]
+    assert mapping.segments["torso"] == ["pelvis", "spine_01", "spine_02", "spine_03"]
+    assert bpy.ops.posture.reconstruct() == {'FINISHED'}
+    check_directions(ctx, ob, library)

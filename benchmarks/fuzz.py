@@ -61,9 +61,11 @@ def case(data, *, kind, counts, keep=None):
             paths = [d / f"fig{n}.json" for n in range(len(figures))]
             for p, raw in zip(paths, figures):
                 p.write_bytes(raw)
-            argv = ["reconstruct", *paths, "--library", lib, "-o", out,
-                    "--top-k", data.draw(st.sampled_from(["1", "10", "32", "33", "0"]))]
-            focal = data.draw(st.sampled_from([None, "0", "3", "nan", "inf", "1e308"]))
+            # valid figures get valid options, so that their exit 2 counts the figures' own refusals
+            top_k, focal = (["1", "10", "32", "33", "0"], [None, "0", "3", "nan", "inf", "1e308"]) \
+                if kind == "figures" else (["1", "10", "32"], [None, "0", "3", "1.5"])
+            argv = ["reconstruct", *paths, "--library", lib, "-o", out, "--top-k", data.draw(st.sampled_from(top_k))]
+            focal = data.draw(st.sampled_from(focal))
             argv += ["--assumed-focal", focal] if focal else []
             argv += ["--feet-on-floor"] if data.draw(st.booleans()) else []
             n_inputs = len(paths)

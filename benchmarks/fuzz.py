@@ -24,7 +24,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from hypothesis import HealthCheck, Phase, given, seed, settings, strategies as st  # noqa: E402
 
 from tests.test_fuzz import (PREVIOUS, _LIBRARY, _strict, _finite_numbers, mutated_bvh, mutated_figure,  # noqa: E402
-                             mutated_library, plausible_figure, run_main, snapshot, valid_figure)
+                             mutated_library, plausible_figure, run_main, snapshot, valid_figure,
+                             write_case)
 
 KINDS = ("figures", "plausible", "library", "positions", "bvh")
 
@@ -55,12 +56,8 @@ def case(data, *, kind, counts, keep=None):
         lib, out = d / "lib.npz", d / "out.jsonl"
         n_inputs = 1
         if kind in ("figures", "plausible"):
-            _LIBRARY.save(lib)
-            figures = data.draw(st.lists(mutated_figure() if kind == "figures" else plausible_figure(),
-                                         min_size=1, max_size=3))
-            paths = [d / f"fig{n}.json" for n in range(len(figures))]
-            for p, raw in zip(paths, figures):
-                p.write_bytes(raw)
+            lib, paths = write_case(d, data.draw(st.lists(
+                mutated_figure() if kind == "figures" else plausible_figure(), min_size=1, max_size=3)))
             # valid figures get valid options, so that their exit 2 counts the figures' own refusals
             top_k, focal = (["1", "10", "32", "33", "0"], [None, "0", "3", "nan", "inf", "1e308"]) \
                 if kind == "figures" else (["1", "10", "32"], [None, "0", "3", "1.5"])

@@ -235,6 +235,16 @@ def mutated_bvh(draw):
 
 # ------------------------------------------------------------------ properties
 
+def write_case(folder: Path, figures) -> tuple:
+    """The test library and the figures' bytes as files in `folder`: (library path, figure paths)."""
+    lib = folder / "lib.npz"
+    _LIBRARY.save(lib)
+    paths = [folder / f"fig{n}.json" for n in range(len(figures))]
+    for path, raw in zip(paths, figures):
+        path.write_bytes(raw)
+    return lib, paths
+
+
 @FUZZ
 @given(figures=st.lists(mutated_figure(), min_size=1, max_size=3),
        top_k=st.sampled_from(["1", "10", "32", "33", "0", "1e20"]),
@@ -243,12 +253,7 @@ def mutated_bvh(draw):
 def test_reconstruct_fuzzed_figures(figures, top_k, focal, feet):
     with tempfile.TemporaryDirectory() as d:
         d = Path(d)
-        lib = d / "lib.npz"
-        _LIBRARY.save(lib)
-        paths = []
-        for n, raw in enumerate(figures):
-            paths.append(d / f"fig{n}.json")
-            paths[-1].write_bytes(raw)
+        lib, paths = write_case(d, figures)
         out = d / "out.jsonl"
         out.write_text(PREVIOUS)
         before = snapshot(d)
@@ -267,12 +272,7 @@ def test_reconstruct_fuzzed_figures(figures, top_k, focal, feet):
 def test_reconstruct_plausible_figures(figures, method):
     with tempfile.TemporaryDirectory() as d:
         d = Path(d)
-        lib = d / "lib.npz"
-        _LIBRARY.save(lib)
-        paths = []
-        for n, raw in enumerate(figures):
-            paths.append(d / f"fig{n}.json")
-            paths[-1].write_bytes(raw)
+        lib, paths = write_case(d, figures)
         status, stdout, stderr = run_main(["reconstruct", *paths, "--library", lib, "--method", method])
         assert_contract(status, stdout, stderr, len(paths))
         assert status == 0 or "fewer than two limb segments" in stderr, stderr

@@ -23,7 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from hypothesis import HealthCheck, Phase, given, seed, settings, strategies as st  # noqa: E402
 
-from tests.test_fuzz import (PREVIOUS, _LIBRARY, _strict, _finite_numbers, mutated_bvh, mutated_figure,  # noqa: E402
+from tests.test_fuzz import (PREVIOUS, _strict, _finite_numbers, mutated_bvh, mutated_figure,  # noqa: E402
                              mutated_library, plausible_figure, run_main, snapshot, valid_figure,
                              write_case)
 

@@ -1,8 +1,5 @@
 """The posture library (Sec. 2.1): build, save and load, add and remove; its bad files."""
 
-import io
-import zipfile
-
 import numpy as np
 import pytest
 

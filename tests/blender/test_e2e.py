@@ -85,7 +85,6 @@ def test_mannequin_end_to_end(clean, tmp_path, library):
 
 def test_torso_chain_even_share(clean, tmp_path, library):
     ctx = clean
-    pa = h.load_package().posture_addon
     setup_scene(ctx, tmp_path, library)
     bpy.ops.posture.create_mannequin()
     ob = ctx.scene.posture.armature

@@ -2,6 +2,7 @@
 
     .venv/bin/python benchmarks/accuracy.py ../shared/data/mocap [--split WALK VARIED] [--seeds 0 1 2]
                                             [--methods paper posture] [--library builtin]
+                                            [--no-lengths] [--pitch-max DEG]
 
 Prints, per split, method and seed, a table with one column per test group
 and one overall (pivotal and reconstructed nRMSE, PA-MPJPE, depth-sign
@@ -33,7 +34,8 @@ from core.evaluate import evaluate, format_table, summarise  # noqa: E402
 from core.library import build_library, load_library  # noqa: E402
 from core.reconstruct import METHODS, Options  # noqa: E402
 
-ROWS = ("pivotal_nrmse", "nrmse", "pa_mpjpe_mm", "depth_sign_accuracy", "failures", "ms_per_figure")
+ROWS = ("pivotal_nrmse", "nrmse", "pa_mpjpe_mm", "segment_angle_deg", "length_ratio_error", "depth_sign_accuracy",
+        "failures", "ms_per_figure")
 
 
 def library_for(name, mocap, library, cache):
@@ -59,6 +61,8 @@ def main(argv=None):
     parser.add_argument("--library", default="split", help="'split' (the split's own) or 'builtin'")
     parser.add_argument("--cache", help="folder for built libraries (outside the repository)")
     parser.add_argument("--quiet", action="store_true", help="only the summary lines")
+    parser.add_argument("--no-lengths", action="store_true", help="figures without segment_lengths (CONTRACT §7.1)")
+    parser.add_argument("--pitch-max", type=float, metavar="DEG", help="the tilted case: pitch in [-5, DEG] degrees")
     args = parser.parse_args(argv)
 
     summary_lines = []
@@ -69,23 +73,26 @@ def main(argv=None):
             per_seed = []
             for seed in args.seeds:
                 t0 = time.perf_counter()
-                summary = summarise(evaluate(library, clips, seed=seed, options=Options.named(method)))
+                summary = summarise(evaluate(library, clips, seed=seed, options=Options.named(method),
+                                             no_lengths=args.no_lengths, pitch_max=args.pitch_max))
                 per_seed.append(summary["overall"])
                 if not args.quiet:
                     print(f"\n## {name}, library {args.library} ({len(library)} postures), method {method}, "
                           f"seed {seed} ({time.perf_counter() - t0:.0f} s)\n")
                     print(format_table(summary))
             mean = {k: float(np.mean([s[k] for s in per_seed])) for k in ROWS}
-            worst_pa = max(s["pa_mpjpe_mm"] for s in per_seed)
-            worst_sign = min(s["depth_sign_accuracy"] for s in per_seed)
+            seeds_pa = "/".join(f"{s['pa_mpjpe_mm']:.1f}" for s in per_seed)
+            seeds_sign = "/".join(f"{s['depth_sign_accuracy']:.1%}" for s in per_seed)
             summary_lines.append(
                 f"| {name} | {args.library} | {method} | {mean['pivotal_nrmse']:.2%} | {mean['nrmse']:.2%} | "
-                f"{mean['pa_mpjpe_mm']:.1f} (worst {worst_pa:.1f}) | {mean['depth_sign_accuracy']:.1%} "
-                f"(worst {worst_sign:.1%}) | {mean['failures']:.0f} | {mean['ms_per_figure']:.1f} |")
+                f"{mean['pa_mpjpe_mm']:.1f} ({seeds_pa}) | {mean['segment_angle_deg']:.1f} | "
+                f"{mean['length_ratio_error']:.1%} | "
+                f"{mean['depth_sign_accuracy']:.1%} "
+                f"({seeds_sign}) | {mean['failures']:.0f} | {mean['ms_per_figure']:.1f} |")
     print(f"\n## Mean over seeds {' '.join(map(str, args.seeds))}\n")
-    print("| split | library | method | pivotal nRMSE | reconstructed nRMSE | PA-MPJPE mm | depth-sign accuracy "
-          "| failures | ms/figure |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| split | library | method | pivotal nRMSE | reconstructed nRMSE | PA-MPJPE mm (per seed) | segment angle deg "
+          "| length ratio error | depth-sign accuracy (per seed) | failures | ms/figure |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     print("\n".join(summary_lines))
 
 

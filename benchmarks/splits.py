@@ -8,6 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 WALK_TEST_OTHERS = ("002_01", "003_01", "005_01", "006_01")
+CROSS_SAME_TRIALS = ("001_01", "002_01", "005_06")   # the cgspeed clips' trials on the CC rig
 
 
 def _cc(root: Path, pattern: str) -> list[Path]:
@@ -15,7 +16,7 @@ def _cc(root: Path, pattern: str) -> list[Path]:
 
 
 def split(name: str, root) -> tuple[list[Path], list[Path]]:
-    """(library files, test files) of split WALK or VARIED."""
+    """(library files, test files) of split WALK, VARIED, DEV or CROSS (the library at step 2)."""
     root = Path(root)
     if name == "WALK":
         library = [root / "cmu_iclone_cc" / f"007_{i:02d}.bvh" for i in range(1, 12)]
@@ -27,8 +28,12 @@ def split(name: str, root) -> tuple[list[Path], list[Path]]:
         # for choosing parameters: never the test clips of WALK or VARIED (subjects 6 and 7, 02_01)
         library = [p for s in ("001", "002") for p in _cc(root, f"{s}_*.bvh") if p.stem != "002_01"]
         test = _cc(root, "003_*.bvh") + _cc(root, "005_*.bvh")
+    elif name == "CROSS":
+        # CONTRACT §7.1: a library from one skeleton, a person from another
+        library = [p for p in _cc(root, "*.bvh") if p.stem not in CROSS_SAME_TRIALS]
+        test = sorted((root / "cmu_cgspeed").glob("*.bvh"))
     else:
-        raise ValueError(f"unknown split {name!r} (WALK, VARIED or DEV)")
+        raise ValueError(f"unknown split {name!r} (WALK, VARIED, DEV or CROSS)")
     missing = [p for p in library + test if not p.exists()]
     if missing:
         raise FileNotFoundError(f"{missing[0]} not found: pass the mocap folder (../shared/data/mocap)")

@@ -157,7 +157,8 @@ def cmd_evaluate(args):
     clips = [load_clip(p) for p in test_files]
     t0 = time.perf_counter()
     records = evaluate(library, clips, seed=args.seed, every=args.every, feet_on_floor=args.feet_on_floor,
-                       options=options, with_camera=args.with_camera, progress=Progress("clip"))
+                       options=options, with_camera=args.with_camera, progress=Progress("clip"),
+                       no_lengths=args.no_lengths, pitch_max=args.pitch_max)
     summary = summarise(records)
     print(f"library: {len(library)} postures; test: {len(records)} figures from {len(clips)} clips; "
           f"seed {args.seed}; method {args.method}; {time.perf_counter() - t0:.1f} s")
@@ -166,7 +167,7 @@ def cmd_evaluate(args):
         meta = {"library": list(map(str, args.library)), "test": list(map(str, args.test)), "seed": args.seed,
                 "every": args.every, "step": args.step, "feet_on_floor": args.feet_on_floor,
                 "library_postures": len(library), "method": args.method,
-                "with_camera": args.with_camera}
+                "with_camera": args.with_camera, "no_lengths": args.no_lengths, "pitch_max": args.pitch_max}
         write_report(args.json, summary, records, meta, _input_files(args.library) + _input_files(args.test))
     return 0
 
@@ -207,6 +208,14 @@ def _count(text: str) -> int:
         raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
     if not 1 <= value <= 10**9:
         raise argparse.ArgumentTypeError(f"must be from 1 to 1000000000, not {text}")
+    return value
+
+
+def _pitch(text: str) -> float:
+    """--pitch-max: degrees from 0 to 80 (a camera looking down by more sees no person's posture)."""
+    value = _finite(text)
+    if not 0.0 <= value <= 80.0:
+        raise argparse.ArgumentTypeError(f"must be from 0 to 80 degrees, not {text}")
     return value
 
 
@@ -260,6 +269,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="beyond the protocol: give each figure its true focal length and principal point")
     p.add_argument("--assumed-focal", type=_finite, metavar="F",
                    help="a figure without a camera: assume a focal length of F image sizes (posture: 3; 0: none)")
+    p.add_argument("--no-lengths", action="store_true",
+                   help="figures without segment_lengths (the photo protocol); nRMSE after a least-squares scale")
+    p.add_argument("--pitch-max", type=_pitch, metavar="DEG",
+                   help="tilt each camera by a pitch drawn in [-min(5, DEG), DEG] degrees, positive looking down "
+                        "(15: the tilted case of CONTRACT 7.1)")
     p.set_defaults(run=cmd_evaluate)
 
     p = sub.add_parser("demo", help="reconstruct a sample figure against the built-in library")

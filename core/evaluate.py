@@ -7,7 +7,14 @@ projected joints get 2 px of labelling noise and become a figure with the
 person's segment lengths. The reconstruction is scored against the truth in
 that camera's frame. The random draws, per figure in this order from one
 generator seeded with `seed`: k, the extra turn, the distance, the height
-share, the principal point's u and v shifts, then the 14 x 2 noise values.
+share, the principal point's u and v shifts, then the 14 x 2 noise values, and
+only with a pitch range (CONTRACT §7.1's tilted case) the pitch last, so that a
+seed gives the same figures with and without it (and as before it existed).
+The pitch is drawn uniformly in [-min(5, pitch_max), pitch_max] degrees
+(positive = looking down): pitch_max 15 is the contract's [-5, +15].
+No lengths (CONTRACT §7.1's photo protocol): the figures carry no
+segment_lengths, and nRMSE is computed after scaling the estimate by one
+least-squares factor.
 """
 
 from __future__ import annotations
@@ -24,7 +31,8 @@ from .body import (JOINT_INDEX as J, JOINTS, SEGMENT_INDEX, SEGMENT_NAMES, facin
 from .errors import BadInput
 from .figure import Figure
 from .io import write_atomic
-from .metrics import depth_sign_counts, kabsch, nrmse, no_answer, pa_mpjpe_mm
+from .metrics import (depth_sign_counts, kabsch, length_ratio_error, no_answer, nrmse, pa_mpjpe_mm,
+                      segment_angle_error_deg)
 from .reconstruct import Options, reconstruct
 
 IMAGE_SIZE = 1000.0
@@ -41,6 +49,7 @@ class View:
     share: float
     principal: np.ndarray
     noise: np.ndarray
+    pitch: float = 0.0          # radians, positive = looking down
 
 
 def draw_view(rng: np.random.Generator, height: float) -> View:
@@ -52,11 +61,21 @@ def draw_view(rng: np.random.Generator, height: float) -> View:
     return View(k, theta, distance, share, principal, rng.normal(0.0, NOISE_PX, size=(len(JOINTS), 2)))
 
 
-def camera_frame_truth(joints: np.ndarray, theta: float) -> np.ndarray:
-    """The posture in the frame of a camera at theta from its facing, pelvis at the origin."""
+def draw_pitch(rng: np.random.Generator, pitch_max: float) -> float:
+    """A camera pitch in radians, uniform in [-min(5, pitch_max), pitch_max] degrees."""
+    return float(np.radians(rng.uniform(-min(5.0, pitch_max), pitch_max)))
+
+
+def camera_frame_truth(joints: np.ndarray, theta: float, pitch: float = 0.0) -> np.ndarray:
+    """The posture in the frame of a camera at theta from its facing, pelvis at the origin, its
+    line of sight to the pelvis pitched down by `pitch` (the camera above the pelvis)."""
     centred = joints - joints[J["pelvis"]]
     facing_plus_z = centred @ yaw_matrices(-facing_angle(joints)).T
-    return facing_plus_z @ view_rotation(theta).T
+    level = facing_plus_z @ view_rotation(theta).T
+    if pitch == 0.0:
+        return level
+    c, s = np.cos(pitch), np.sin(pitch)      # z_c = (0, sin, cos) toward the camera, y_c = (0, cos, -sin)
+    return level @ np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]]).T
 
 
 def focal_length(view: View, height: float) -> float:
@@ -65,7 +84,8 @@ def focal_length(view: View, height: float) -> float:
 
 
 def project(truth: np.ndarray, view: View, height: float) -> np.ndarray:
-    """Perspective projection to pixels (v down) by a level camera at `distance` looking at the pelvis."""
+    """Perspective projection to pixels (v down) by a camera at `distance` looking at the pelvis (truth in
+    its frame)."""
     focal = focal_length(view, height)
     depth = view.distance - truth[:, 2]
     u = view.principal[0] + focal * truth[:, 0] / depth
@@ -100,20 +120,26 @@ class Record:
     signs_counted: int
     ms: float
     level_feet: bool
+    angle_deg: float = float("nan")                # segment angle error
+    ratio_error: float = float("nan")              # the proportions' error (metrics.length_ratio_error)
     legs: dict = field(default_factory=dict)       # feet off -> per-segment error
     legs_floor: dict = field(default_factory=dict)  # feet on
 
 
-def _score(estimate, truth, height):
-    return nrmse(estimate, truth, height), pa_mpjpe_mm(estimate, truth, height), depth_sign_counts(estimate, truth)
+def _score(estimate, truth, height, rescale):
+    return (nrmse(estimate, truth, height, rescale), pa_mpjpe_mm(estimate, truth, height),
+            depth_sign_counts(estimate, truth))
 
 
 def evaluate(library, clips, seed: int = 0, every: int = 10, feet_on_floor: bool = False,
-             options: Options = Options(), progress=None, with_camera: bool = False) -> list[Record]:
+             options: Options = Options(), progress=None, with_camera: bool = False, no_lengths: bool = False,
+             pitch_max: float | None = None) -> list[Record]:
     """Run the protocol over test clips (objects with source, frames, joints, height).
 
     with_camera: give each figure its true camera (focal length and principal point), as a
     user with the photo's EXIF data would; the contract's protocol itself does not.
+    no_lengths: the figures carry no segment_lengths (the photo protocol, CONTRACT §7.1).
+    pitch_max: tilt the camera (the tilted case, CONTRACT §7.1; see the module's docstring).
     """
     rng = np.random.default_rng(seed)
     records = []
@@ -123,9 +149,12 @@ def evaluate(library, clips, seed: int = 0, every: int = 10, feet_on_floor: bool
         for i in range(0, len(clip.joints), every):
             joints = clip.joints[i]
             view = draw_view(rng, clip.height)
-            truth = camera_frame_truth(joints, view.theta)
+            if pitch_max is not None:
+                view.pitch = draw_pitch(rng, pitch_max)
+            truth = camera_frame_truth(joints, view.theta, view.pitch)
             fig = Figure(name=f"{clip.source}#{int(clip.frames[i])}", points=project(truth, view, clip.height),
-                         root_direction=view.k, width=IMAGE_SIZE, height=IMAGE_SIZE, segment_lengths=lengths)
+                         root_direction=view.k, width=IMAGE_SIZE, height=IMAGE_SIZE,
+                         segment_lengths={} if no_lengths else lengths)
             if with_camera:
                 fig.camera = {"focal_px": focal_length(view, clip.height),
                               "principal_point": view.principal.tolist()}
@@ -141,10 +170,11 @@ def evaluate(library, clips, seed: int = 0, every: int = 10, feet_on_floor: bool
                 estimate = pivotal = no_answer(truth)
                 failed = True
             ms = (time.perf_counter() - t0) * 1e3
-            piv_err = nrmse(pivotal, truth, clip.height)
-            err, pa, (correct, counted) = _score(estimate, truth, clip.height)
+            piv_err = nrmse(pivotal, truth, clip.height, no_lengths)
+            err, pa, (correct, counted) = _score(estimate, truth, clip.height, no_lengths)
             rec = Record(group, clip.source, int(clip.frames[i]), view.k, failed, piv_err, err, pa,
-                         correct, counted, ms, bool(level))
+                         correct, counted, ms, bool(level), segment_angle_error_deg(estimate, truth),
+                         length_ratio_error(estimate, truth))
             if level and not failed:
                 other = reconstruct(fig, library, feet_on_floor=not feet_on_floor, options=options).joints3d
                 off, on = (estimate, other) if not feet_on_floor else (other, estimate)
@@ -165,6 +195,8 @@ def summarise(records: list[Record]) -> dict:
             "pivotal_nrmse": float(np.mean([r.pivotal_nrmse for r in recs])),
             "nrmse": float(np.mean([r.nrmse for r in recs])),
             "pa_mpjpe_mm": float(np.mean([r.pa_mpjpe for r in recs])),
+            "segment_angle_deg": float(np.mean([r.angle_deg for r in recs])),
+            "length_ratio_error": float(np.mean([r.ratio_error for r in recs])),
             "depth_sign_accuracy": sum(r.signs_correct for r in recs) / counted if counted else float("nan"),
             "failures": sum(r.failed for r in recs),
             "ms_per_figure": float(np.mean([r.ms for r in recs])),
@@ -188,6 +220,8 @@ def format_table(summary: dict) -> str:
             ("pivotal nRMSE", "pivotal_nrmse", "{:.2%}"),
             ("reconstructed nRMSE", "nrmse", "{:.2%}"),
             ("PA-MPJPE (mm)", "pa_mpjpe_mm", "{:.1f}"),
+            ("segment angle error (deg)", "segment_angle_deg", "{:.1f}"),
+            ("length ratio error", "length_ratio_error", "{:.1%}"),
             ("depth-sign accuracy", "depth_sign_accuracy", "{:.1%}"),
             ("failures", "failures", "{:d}"),
             ("ms per figure", "ms_per_figure", "{:.2f}")]

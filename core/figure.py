@@ -44,6 +44,7 @@ class Figure:
     segment_lengths: dict = field(default_factory=dict)
     feet_on_floor: bool = False
     camera: dict | None = None
+    person_height: float | None = None      # standing height, any unit (core.proportions)
     head_top: np.ndarray | None = None
 
     @property
@@ -109,6 +110,18 @@ def parse_segment_lengths(data, where) -> dict:
                                   f"(expected {LENGTH_RANGE[0]:g} to {LENGTH_RANGE[1]:g})")
         lengths.update((name, length) for name in names)
     return lengths
+
+
+def parse_person_height(value, where) -> float | None:
+    if value is None:
+        return None
+    height = _number(value, where, "person_height")
+    if height <= 0:
+        raise BadInput(where, f"person_height must be > 0, not {height:g}")
+    if not LENGTH_RANGE[0] <= height <= LENGTH_RANGE[1]:
+        raise BadInput(where, f"person_height = {height:g} is not a person's height in any unit "
+                              f"(expected {LENGTH_RANGE[0]:g} to {LENGTH_RANGE[1]:g})")
+    return height
 
 
 def _point(value, where, name):
@@ -218,6 +231,7 @@ def parse_figure(data, where: str) -> Figure:
 
     fig.root_direction = parse_root_direction(data.get("root_direction", "auto"), where)
     fig.segment_lengths = parse_segment_lengths(data.get("segment_lengths"), where)
+    fig.person_height = parse_person_height(data.get("person_height"), where)
     feet = data.get("feet_on_floor")                 # null: as if absent
     if feet is not None and not isinstance(feet, bool):
         raise BadInput(where, "feet_on_floor must be true or false")
@@ -279,6 +293,8 @@ def figure_to_dict(fig: Figure) -> dict:
     out["joints"] = joints
     if fig.segment_lengths:
         out["segment_lengths"] = dict(fig.segment_lengths)
+    if fig.person_height is not None:
+        out["person_height"] = fig.person_height
     if fig.feet_on_floor:
         out["feet_on_floor"] = True
     if fig.camera:

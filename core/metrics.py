@@ -25,11 +25,27 @@ def similarity_align(source: np.ndarray, target: np.ndarray) -> np.ndarray:
     return scale * rotated + mu_t
 
 
-def nrmse(estimate: np.ndarray, truth: np.ndarray, height: float) -> float:
-    """sqrt(mean_j |R e_j - t_j|^2) / height over the nine segment vectors, R by Kabsch (no scale)."""
+def nrmse(estimate: np.ndarray, truth: np.ndarray, height: float, rescale: bool = False) -> float:
+    """sqrt(mean_j |R e_j - t_j|^2) / height over the nine segment vectors, R by Kabsch (no scale).
+    rescale: the estimate's unit is unknown (no segment lengths, CONTRACT §7.1), so the rotated e_j
+    are first scaled by the one factor that best fits them to t_j (least squares)."""
     e, t = segment_vectors(estimate), segment_vectors(truth)
-    rot = kabsch(e, t)
-    return float(np.sqrt(np.mean(np.sum((e @ rot.T - t) ** 2, axis=1))) / height)
+    rotated = e @ kabsch(e, t).T
+    if rescale:
+        norm = np.sum(rotated * rotated)
+        rotated = rotated * (np.sum(rotated * t) / norm if norm > 0 else 0.0)
+    return float(np.sqrt(np.mean(np.sum((rotated - t) ** 2, axis=1))) / height)
+
+
+def segment_angle_error_deg(estimate: np.ndarray, truth: np.ndarray) -> float:
+    """The mean over the nine segments of the angle between R e_j and t_j, degrees, R the Kabsch
+    rotation of nRMSE (what a rig shows, whatever its proportions). A zero-length estimated
+    segment is 90 degrees off (no direction)."""
+    e, t = segment_vectors(estimate), segment_vectors(truth)
+    rotated = e @ kabsch(e, t).T
+    norms = np.linalg.norm(rotated, axis=1) * np.linalg.norm(t, axis=1)
+    cos = np.where(norms > 0, np.sum(rotated * t, axis=1) / np.where(norms > 0, norms, 1.0), 0.0)
+    return float(np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))).mean())
 
 
 def pa_mpjpe_mm(estimate: np.ndarray, truth: np.ndarray, height: float) -> float:
@@ -50,3 +66,12 @@ def depth_sign_counts(estimate: np.ndarray, truth: np.ndarray) -> tuple[int, int
 def no_answer(truth: np.ndarray) -> np.ndarray:
     """What a failed figure is scored as: every joint at the pelvis."""
     return np.repeat(truth[:1], len(truth), axis=0)
+
+
+def length_ratio_error(estimate: np.ndarray, truth: np.ndarray) -> float:
+    """The mean over the nine segments of |r_e - r_t| / r_t, r a segment's length over the sum of
+    the nine: how far the estimate's proportions are from the person's, whatever the unit."""
+    e, t = (np.linalg.norm(segment_vectors(p), axis=1) for p in (estimate, truth))
+    if e.sum() <= 0:
+        return 1.0
+    return float(np.mean(np.abs(e / e.sum() - t / t.sum()) / (t / t.sum())))

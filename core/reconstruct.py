@@ -27,6 +27,7 @@ from .body import (JOINT_INDEX as J, JOINTS, SEGMENT_CHILD, SEGMENT_NAMES, SEGME
 from .errors import BadInput
 from .figure import Figure
 from .physical import PhysicalOptions, PhysicalResult, reconstruct_physical
+from .proportions import ProportionsOptions, estimate, starting_lengths
 from .rerank import Fit, RerankOptions, lead, refit_scale, rerank
 from .retrieval import RetrievalOptions, retrieve, scores, shortlist
 
@@ -39,6 +40,8 @@ class Options:
     retrieval: RetrievalOptions = RetrievalOptions()
     rerank: RerankOptions | None = RerankOptions()    # None: the best table score is the pivotal posture
     physical: PhysicalOptions = PhysicalOptions(depth="map", beta1="references")
+    proportions: ProportionsOptions | None = ProportionsOptions()  # None: lengths the figure lacks are the
+                                                                   # library's proportions (the paper's)
     feet_perspective: bool = True   # feet on the floor: first undo the perspective they reveal
     floor: str = "contact"          # feet on the floor: the feet in "contact" (Posture) or the paper's "fulcrum"
     use_camera: bool = True         # a figure's camera (focal length): undo its perspective
@@ -52,7 +55,8 @@ class Options:
         shoulders and hips at the pivotal posture's offsets."""
         return cls(RetrievalOptions(tie_break="index"), None,
                    PhysicalOptions(girdle="pivotal", depth="paper", beta1="pivotal"),
-                   feet_perspective=False, floor="fulcrum", use_camera=False, assumed_focal=None)
+                   proportions=None, feet_perspective=False, floor="fulcrum", use_camera=False,
+                   assumed_focal=None)
 
     @classmethod
     def named(cls, method: str) -> "Options":
@@ -126,16 +130,41 @@ def figure_angles(fig: Figure):
     return plane, alpha, voting
 
 
-def segment_lengths_for(fig: Figure, library_lengths: np.ndarray):
-    """The person's l_j: the figure's where given, the rest from the library's proportions
-    scaled to best match the given ones (least squares). Returns (lengths, scale)."""
-    given = np.array([n in fig.segment_lengths for n in SEGMENT_NAMES])
-    if not given.any():
-        return library_lengths.astype(np.float64), 1.0
-    g = np.array([fig.segment_lengths.get(n, 0.0) for n in SEGMENT_NAMES])
+def segment_lengths_for(fig: Figure, library_lengths: np.ndarray, proportions: ProportionsOptions | None = None):
+    """The person's starting l_j: the figure's where given; the rest from the library's proportions
+    (proportions None, the paper's) or the population's means (core.proportions), scaled to best match
+    the given ones (least squares), else to the person_height, else to the library's size.
+    Returns (lengths, girdle scale, known (9,) bool): the girdle offsets scale with the size."""
     ref = library_lengths.astype(np.float64)
-    c = float(np.dot(ref[given], g[given]) / np.dot(ref[given], ref[given]))
-    return np.where(given, g, c * ref), c
+    if proportions is None:
+        given = np.array([n in fig.segment_lengths for n in SEGMENT_NAMES])
+        if not given.any():
+            return ref, 1.0, given
+        g = np.array([fig.segment_lengths.get(n, 0.0) for n in SEGMENT_NAMES])
+        c = float(np.dot(ref[given], g[given]) / np.dot(ref[given], ref[given]))
+        return np.where(given, g, c * ref), c, given
+    lengths, known = starting_lengths(fig.segment_lengths, fig.person_height, float(ref.sum()))
+    on = known if known.any() else np.ones(len(ref), dtype=bool)
+    return lengths, float(np.dot(ref[on], lengths[on]) / np.dot(ref[on], ref[on])), known
+
+
+def _fitted_references(fig: Figure, library, plane, k: int, candidates, proportions: int, options: Options,
+                       keep: int | None = None):
+    """The re-ranking's fits (core.rerank) and the lengths they are built with: the person's
+    lengths estimated with the fits (core.proportions), each round refitting the kept references
+    at the new lengths. Returns (fit, lengths, girdle scale)."""
+    lengths, girdle_scale, known = segment_lengths_for(fig, library.segment_lengths[proportions],
+                                                       options.proportions)
+    rr = options.rerank if keep is None else replace(options.rerank, keep=keep)
+    fit = rerank(library, candidates, plane, fig.visible, k, lengths, girdle_scale, rr)
+    if options.proportions is None or known.all():
+        return fit, lengths, girdle_scale
+    for _ in range(options.proportions.rounds):
+        lengths = estimate(plane, fig.visible, lengths, known, float(np.dot(fit.weights, fit.scale)),
+                           fit.joints, fit.weights, fig.person_height is not None, options.proportions)
+        fit = rerank(library, fit.postures, plane, fig.visible, k, lengths, girdle_scale,
+                     replace(rr, keep=len(fit.postures)))
+    return fit, lengths, girdle_scale
 
 
 # ---------------------------------------------------------------- the steps of Fig. 1
@@ -154,10 +183,10 @@ def retrieve_candidates(fig: Figure, library, alpha, voting, top_k: int, options
 def pivotal_posture(fig: Figure, library, plane, k: int, pool, top_k: int, options: Options) -> Pivot:
     """The pivotal posture: the tables' best, or (re-ranking) the best 2D fit among the shortlist,
     with the best fits kept as weighted references."""
-    lengths, girdle_scale = segment_lengths_for(fig, library.segment_lengths[pool[0]])
     if options.rerank is None:
+        lengths, girdle_scale, _ = segment_lengths_for(fig, library.segment_lengths[pool[0]], options.proportions)
         return _table_pivot(library, k, pool[:top_k].tolist(), int(pool[0]), lengths, girdle_scale, int(pool[0]))
-    fit = rerank(library, pool, plane, fig.visible, k, lengths, girdle_scale, options.rerank)
+    fit, lengths, girdle_scale = _fitted_references(fig, library, plane, k, pool, int(pool[0]), options)
     return _fitted_pivot(k, fit.postures[:top_k].tolist(), int(pool[0]), lengths, girdle_scale, fit, options)
 
 
@@ -269,12 +298,13 @@ def resolve(fig: Figure, library, solve: Solve, *, flip: str | None = None, cand
     t0 = time.perf_counter()
     plane, alpha, voting = figure_angles(fig)
     k = solve.root_direction
-    lengths, girdle_scale = segment_lengths_for(fig, library.segment_lengths[solve.proportions])
     if options.rerank is None or not solve.references:
+        lengths, girdle_scale, _ = segment_lengths_for(fig, library.segment_lengths[solve.proportions],
+                                                       options.proportions)
         pivot = _table_pivot(library, k, [solve.pivotal], solve.proportions, lengths, girdle_scale, solve.pivotal)
     else:
-        rr = replace(options.rerank, keep=len(solve.references))
-        fit = rerank(library, np.array(solve.references), plane, fig.visible, k, lengths, girdle_scale, rr)
+        fit, lengths, girdle_scale = _fitted_references(fig, library, plane, k, np.array(solve.references),
+                                                        solve.proportions, options, keep=len(solve.references))
         pivot = _fitted_pivot(k, fit.postures[:top_k].tolist(), solve.proportions, lengths, girdle_scale, fit,
                               options)
         solve = replace(solve, references=tuple(fit.postures.tolist()))

@@ -140,6 +140,22 @@ def test_evaluate_end_to_end(tmp_path):
     assert 0 < data["summary"]["overall"]["nrmse"] < 0.2
 
 
+def test_evaluate_without_lengths_and_tilted(tmp_path):
+    lib_clip = walking_bvh(tmp_path / "a_01.bvh", frames=60, seed=1)
+    test_clip = walking_bvh(tmp_path / "b_01.bvh", frames=30, seed=2)
+    report = tmp_path / "report.json"
+    code, out, err = run("evaluate", "--library", lib_clip, "--test", test_clip, "--every", "5", "--no-lengths",
+                         "--pitch-max", "15", "--json", report)
+    assert code == 0, err
+    assert "segment angle error" in out
+    data = json.loads(report.read_text())
+    assert data["meta"]["no_lengths"] is True and data["meta"]["pitch_max"] == 15.0
+    assert data["summary"]["overall"]["figures"] == 6 and data["summary"]["overall"]["failures"] == 0
+    for bad in ("-1", "90", "nan", "steep"):
+        code, _, err = run("evaluate", "--library", lib_clip, "--test", test_clip, "--pitch-max", bad)
+        assert code == 2 and "--pitch-max" in err and "Traceback" not in err
+
+
 def test_evaluate_refuses_a_shared_clip(tmp_path):
     clip = walking_bvh(tmp_path / "a_01.bvh")
     code, _, err = run("evaluate", "--library", clip, "--test", clip)

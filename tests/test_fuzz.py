@@ -103,7 +103,8 @@ json_value = st.recursive(json_leaf, lambda c: st.lists(c, max_size=3) | st.dict
 pixel = st.one_of(st.floats(-2000, 3000), st.sampled_from([-1e5, 4e5, 1e50, 1e300, -1e300, 0.0]))
 point = st.one_of(st.none(), st.tuples(pixel, pixel).map(list), json_value)
 
-_FIELDS = ["joint", "root_direction", "image", "camera", "segment_lengths", "feet_on_floor", "format", "extra"]
+_FIELDS = ["joint", "root_direction", "image", "camera", "segment_lengths", "person_height", "feet_on_floor", "format",
+           "extra"]
 
 
 @st.composite
@@ -129,6 +130,9 @@ def mutated_figure(draw):
             fig["segment_lengths"] = draw(st.one_of(
                 st.dictionaries(st.sampled_from(["torso", "upper_arm", "left_lower_leg", "tail"]), length,
                                 max_size=3), json_value))
+        elif field == "person_height":
+            fig["person_height"] = draw(st.one_of(st.floats(1e-3, 300), st.sampled_from([1e20, 1e-300, 0, -1.7]),
+                                                  json_leaf))
         elif field == "feet_on_floor":
             fig["feet_on_floor"] = draw(st.one_of(st.booleans(), json_leaf))
         elif field == "format":
@@ -177,6 +181,8 @@ def plausible_figure(draw):
                                   for n in draw(st.lists(st.sampled_from(["torso", "upper_arm", "lower_leg",
                                                                           "left_upper_leg"]), min_size=1,
                                                          max_size=4, unique=True))}
+    if draw(st.booleans()):
+        fig["person_height"] = draw(st.floats(0.5, 2.2)) * 10 ** draw(st.integers(-3, 6))
     return json.dumps(fig).encode()
 
 

@@ -9,7 +9,9 @@ a photo has none. Here they are the most probable lengths given
   noise of the MAP depths (core.physical: 2.8 px and 5%). So an image length
   bounds l_j from below, and where the references know the lean it measures l_j;
 - the references (the re-ranked candidates, with their weights): their depth
-  fractions zeta_c as a mixture, the same spread as the MAP depths;
+  fractions zeta_c as a mixture, with a wide spread (tuned on the DEV split:
+  the candidates' leans are less sure than their 2D fits, and a lean taken too
+  literally biases the length);
 - the population: each segment's share of the body varies around a mean, the
   log-ratio l_j / (c mu_j) with a spread sigma_j per segment, the size c free;
 - mirror segments share one length (left = right), so the better seen side
@@ -20,13 +22,14 @@ a photo has none. Here they are the most probable lengths given
 Each length is searched on a log grid around the starting lengths, its lean
 minimised out per grid value (the energy of one segment depends on its own
 length only), then the size c and the lengths are solved by a few rounds of
-coordinate descent: the whole estimate costs well under a millisecond.
+coordinate descent: a few small arrays per figure, a small part of its time.
 
 The means mu_j and spreads are the anthropometric segment fractions of
 stature of Drillis & Contini (1966), as tabulated in D. A. Winter, Biomechanics
 and Motor Control of Human Movement (4th ed., 2009), Fig. 4.1, and the spread
-of segment-to-stature ratios in adult anthropometric surveys (about 3-5% per
-limb segment, NASA-STD-3000 Vol. I, Sec. 3.3, after ANSUR). They are never
+of segment-to-stature ratios in adult anthropometric surveys (rounded to about
+3.5-5% per segment; NASA-STD-3000 Vol. I, Sec. 3, Anthropometry and
+Biomechanics, after the ANSUR surveys). They are never
 fitted to motion capture. Rigs place the torso's and the shoulders' joints
 differently (a mocap "neck" may sit anywhere from the chest to the skull), so
 the spread used is `spread` times the people's.

@@ -5,7 +5,8 @@ reconstruct() runs the figure's steps, one function each:
     figure -> image angles and visibility (figure_angles)
       -> retrieve_candidates       the posture tables' best (Sec. 3.1)
       -> pivotal_posture           re-ranked by their 2D fit (beyond the paper, core.rerank): the
-                                   pivotal posture and the references that weigh on depths
+                                   pivotal posture and the references that weigh on depths, with
+                                   the lengths the figure lacks estimated from them (core.proportions)
       -> undo_perspective          the photo's perspective undone (beyond the paper, core.perspective)
       -> physical_constraint       segment depths from length ratios and their signs (Sec. 3.2.1)
       -> environmental_constraint  optional: feet on the floor (Sec. 3.2.2)
@@ -72,7 +73,8 @@ class Solve:
     them) so that resolve() can solve the same problem again. The references' fits, weights and
     the scale are recomputed from the figure: they follow from these."""
     root_direction: int
-    proportions: int            # library posture whose proportions fill the segments the figure does not measure
+    proportions: int            # library posture whose lengths give the unit (and, paper's method, the proportions)
+                                # of the segments the figure does not measure
     references: tuple           # library postures kept as depth references, best fit first (() without re-ranking)
     pivotal: int
     depth_signs: dict           # the forced signs, segment -> +1/-1

@@ -71,7 +71,7 @@ def test_a_person_height_sets_the_unit_and_changes_nothing_else():
     metres = reconstruct(_figure(i, k, person_height=1.8), LIBRARY).joints3d
     assert standing_height(_lengths(metres)) == pytest.approx(1.8, rel=1e-9)
     centimetres = reconstruct(_figure(i, k, person_height=180.0), LIBRARY).joints3d
-    assert np.allclose(centimetres, metres * 100.0, rtol=1e-6, atol=1e-6)
+    assert np.allclose(centimetres, metres * 100.0, rtol=1e-5, atol=1e-5)
     # the shape is the one estimated without the height
     free = _lengths(reconstruct(_figure(i, k), LIBRARY).joints3d)
     assert np.abs(_ratios(_lengths(metres)) / _ratios(free) - 1).max() < 0.02

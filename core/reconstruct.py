@@ -162,8 +162,11 @@ def _fitted_references(fig: Figure, library, plane, k: int, candidates, proporti
     if options.proportions is None or known.all():
         return fit, lengths, girdle_scale
     for _ in range(options.proportions.rounds):
-        lengths = estimate(plane, fig.visible, lengths, known, float(np.dot(fit.weights, fit.scale)),
-                           fit.joints, fit.weights, fig.person_height is not None, options.proportions)
+        # s refitted in float64 (the fits' own sums are float32): a figure in another unit gives the
+        # same proportions to the last digits
+        scale = refit_scale(fit, plane, fig.visible, rr.fit_on)
+        lengths = estimate(plane, fig.visible, lengths, known, scale, fit.joints, fit.weights,
+                           fig.person_height is not None, options.proportions)
         fit = rerank(library, fit.postures, plane, fig.visible, k, lengths, girdle_scale,
                      replace(rr, keep=len(fit.postures)))
     return fit, lengths, girdle_scale

@@ -55,7 +55,8 @@ def test_noise_free_orthographic_figure_with_pivotal_itself_is_exact():
     joints = random_postures(1, seed=21)[0]
     library = PostureLibrary.from_joints(joints[None])
     truth = library.joints[0].astype(np.float64) @ view_rotation(math.radians(90)).T
-    result = reconstruct(_figure(truth, 250.0, root_direction=3, lengths={}), library, candidate=0)
+    result = reconstruct(_figure(truth, 250.0, root_direction=3, lengths={}), library, candidate=0,
+                         options=Options(proportions=None))      # the library's lengths: exact
     assert np.abs(result.joints3d - truth).max() < 1e-6
 
 

@@ -10,7 +10,7 @@ from hypothesis import given, strategies as st
 from core.body import N_VIEWS, segment_vectors, view_angle, view_rotation, plane_to_pixels
 from core.figure import Figure
 from core.library import PostureLibrary
-from core.reconstruct import figure_angles, reconstruct
+from core.reconstruct import Options, figure_angles, reconstruct
 from core.retrieval import RetrievalOptions, mask_lookup, retrieve, scores, shortlist
 from core.tables import bin_codes, cell, quantise, view_projections
 from tests.postures import random_postures
@@ -100,7 +100,7 @@ def test_library_posture_is_retrieved_and_reconstructs_to_itself(k):
     i = len(library) // 3
     truth = library.joints[i].astype(np.float64) @ view_rotation(view_angle(k)).T
     fig = Figure("self", plane_to_pixels(truth[:, :2] * 300.0) + 500.0, root_direction=k)
-    result = reconstruct(fig, library)
+    result = reconstruct(fig, library, options=Options(proportions=None))    # the library's lengths: exact
     assert result.pivotal == i
     assert result.candidates[0][0] == i and math.isclose(result.candidates[0][1], 15.0, rel_tol=1e-6)
     assert np.abs(result.joints3d - truth).max() < 1e-6

@@ -5,9 +5,11 @@
                                             [--no-lengths] [--pitch-max DEG]
 
 Prints, per split, method and seed, a table with one column per test group
-and one overall (pivotal and reconstructed nRMSE, PA-MPJPE, depth-sign
-accuracy, failures, ms per figure) and the FEET rows (leg segments of the
-level-feet figures, with the feet-floor constraint off and on). The libraries
+and one overall (pivotal and reconstructed nRMSE, PA-MPJPE, segment angle
+error, length ratio error, depth-sign accuracy, failures, ms per figure) and
+the FEET rows (leg segments of the level-feet figures, with the feet-floor
+constraint off and on). Splits: WALK, VARIED, DEV, CROSS (benchmarks/splits.py);
+--no-lengths and --pitch-max as `evaluate`'s (CONTRACT §7.1). The libraries
 are built from the mocap folder on the fly; nothing derived from it is saved
 unless --cache names a folder outside the repository.
 """
@@ -62,7 +64,7 @@ def main(argv=None):
     parser.add_argument("--cache", help="folder for built libraries (outside the repository)")
     parser.add_argument("--quiet", action="store_true", help="only the summary lines")
     parser.add_argument("--no-lengths", action="store_true", help="figures without segment_lengths (CONTRACT §7.1)")
-    parser.add_argument("--pitch-max", type=float, metavar="DEG", help="the tilted case: pitch in [-5, DEG] degrees")
+    parser.add_argument("--pitch-max", type=float, metavar="DEG", help="tilt the camera by [-min(5, DEG), DEG] degrees (15: the tilted case)")
     args = parser.parse_args(argv)
 
     summary_lines = []
@@ -90,8 +92,8 @@ def main(argv=None):
                 f"{mean['depth_sign_accuracy']:.1%} "
                 f"({seeds_sign}) | {mean['failures']:.0f} | {mean['ms_per_figure']:.1f} |")
     print(f"\n## Mean over seeds {' '.join(map(str, args.seeds))}\n")
-    print("| split | library | method | pivotal nRMSE | reconstructed nRMSE | PA-MPJPE mm (per seed) | segment angle deg "
-          "| length ratio error | depth-sign accuracy (per seed) | failures | ms/figure |")
+    print("| split | library | method | pivotal nRMSE | reconstructed nRMSE | PA-MPJPE mm (per seed) "
+          "| segment angle deg | length ratio error | depth-sign accuracy (per seed) | failures | ms/figure |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     print("\n".join(summary_lines))
 

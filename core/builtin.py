@@ -16,7 +16,7 @@ from .errors import BadInput
 from .library import PostureLibrary, load_library
 
 SEED = 0
-VERSION = 3          # bump when the synthesiser changes, so old caches are rebuilt
+VERSION = 4          # bump when the synthesiser changes, so old caches are rebuilt
 
 
 def default_cache_dir() -> Path:

@@ -32,7 +32,13 @@ def postures(lib):
 
 
 def fam(postures, name):
-    return postures.joints[postures.family == name]
+    """A family's postures, each scaled to the mean body's leg length: every posture has its own
+    proportions, and the thresholds in metres below are the mean body's."""
+    j = postures.joints[postures.family == name]
+    lengths = np.linalg.norm(segment_vectors(j), axis=-1)
+    legs = [SEGMENT_NAMES.index(n) for n in ("left_upper_leg", "left_lower_leg")]
+    mean = S.SEGMENT_LENGTHS["left_upper_leg"] + S.SEGMENT_LENGTHS["left_lower_leg"]
+    return j * (mean / lengths[:, legs].sum(axis=1))[:, None, None]
 
 
 def angle(a, b):
@@ -104,10 +110,61 @@ def test_facing_normalised(postures):
     assert S.horizontal_left(j).min() >= S.MIN_LEFT
 
 
-def test_one_skeleton(postures):
+def _widths(j):
+    return (np.linalg.norm(j[:, J["left_shoulder"]] - j[:, J["right_shoulder"]], axis=-1),
+            np.linalg.norm(j[:, J["left_hip"]] - j[:, J["right_hip"]], axis=-1))
+
+
+def test_proportions_vary_within_the_stated_spread(postures):
+    """Every posture has its own body: each segment's length over the mean body's is a factor
+    within PROPORTION_TRUNCATE SDs of 1, spread by about the stated SD (no one body baked in)."""
     lengths = np.linalg.norm(segment_vectors(postures.joints), axis=-1)
-    expected = np.array([S.SEGMENT_LENGTHS[name] for name in SEGMENT_NAMES])
-    np.testing.assert_allclose(lengths, np.broadcast_to(expected, lengths.shape), atol=1e-9)
+    mean = np.array([S.SEGMENT_LENGTHS[name] for name in SEGMENT_NAMES])
+    factor = lengths / mean
+    key = {"torso": "torso", "upper_arm": "upper_arm", "lower_arm": "forearm", "upper_leg": "thigh",
+           "lower_leg": "shank"}
+    for i, name in enumerate(SEGMENT_NAMES):
+        sd = S.PROPORTION_SD[key[name.split("_", 1)[-1] if name != "torso" else "torso"]]
+        f = factor[:, i]
+        assert np.all(np.abs(f - 1.0) <= S.PROPORTION_TRUNCATE * sd + 1e-9), name
+        assert 0.85 * sd < f.std() < 1.1 * sd, name
+        assert abs(f.mean() - 1.0) < 0.1 * sd, name
+    # the segments vary independently of one another: not one scale for the whole body
+    assert abs(corr(factor[:, 0], factor[:, 3])) < 0.1
+    # the widths vary too (the shoulders ride up and in with a raised arm: compare arms down)
+    shoulders, hips = _widths(postures.joints)
+    assert hips.std() / hips.mean() > 0.5 * S.PROPORTION_SD["hip_half"]
+    assert abs(hips.mean() / (2 * S.MEAN_BODY["hip_half"]) - 1.0) < 0.01
+    down = np.all(postures.joints[:, [J["left_wrist"], J["right_wrist"]], 1] < -0.1, axis=1)
+    assert shoulders[down].std() / shoulders[down].mean() > 0.5 * S.PROPORTION_SD["shoulder_half"]
+
+
+def test_left_and_right_are_one_persons(postures):
+    lengths = np.linalg.norm(segment_vectors(postures.joints), axis=-1)
+    for seg in ("upper_arm", "lower_arm", "upper_leg", "lower_leg"):
+        left, right = lengths[:, SEGMENT_NAMES.index(f"left_{seg}")], lengths[:, SEGMENT_NAMES.index(f"right_{seg}")]
+        np.testing.assert_allclose(left, right, rtol=1e-9, err_msg=seg)
+    # the hip joints are one pelvis's width from each other, the same on both sides of the root
+    j = postures.joints
+    np.testing.assert_allclose(np.linalg.norm(j[:, J["left_hip"]], axis=-1),
+                               np.linalg.norm(j[:, J["right_hip"]], axis=-1), rtol=1e-9)
+
+
+def test_a_pose_without_a_generator_has_the_mean_body():
+    j = S.Pose(20).build(np.random.default_rng(0))
+    lengths = np.linalg.norm(segment_vectors(j), axis=-1)
+    np.testing.assert_allclose(lengths, np.broadcast_to([S.SEGMENT_LENGTHS[n] for n in SEGMENT_NAMES],
+                                                        lengths.shape), atol=1e-9)
+
+
+def test_bodies_are_drawn_from_the_seed():
+    a = S.draw_bodies(np.random.default_rng(4), 500)
+    b = S.draw_bodies(np.random.default_rng(4), 500)
+    c = S.draw_bodies(np.random.default_rng(5), 500)
+    assert set(a) == set(S.MEAN_BODY)
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k])
+        assert not np.allclose(a[k], c[k])
 
 
 def test_every_family_covered(postures):

@@ -23,14 +23,15 @@ everyday motion; the rarer poses have fewer postures each.
 
 Every posture is within core.limits.within_limits, facing-normalised (pelvis
 at the origin, facing +Z: core.body.normalise_facing, computed in exact
-arithmetic by normalise()), and comes with its mirror image (core.body.mirror):
+arithmetic by normalise()), has its own body (segment lengths drawn within
+the population's spread, skeleton.py), and comes with its mirror image (core.body.mirror):
 each family draws half of its postures and mirrors them, so a right-handed
 throw has its left-handed twin. Same seed, bit-identical output, whatever else
 the process has allocated (numerics.py says how).
 
 The modules, from the bottom up:
 
-    skeleton     proportions, couplings and the joint angles of the skeleton
+    skeleton     proportions and their spread over people, couplings, joint angles
     numerics     loop-independent sin, cos, products and norms
     rotations    the frames' rotations and a limb's swing
     kinematics   two-bone IK and the forward kinematics
@@ -48,7 +49,9 @@ from .library import (MIN_LEFT, SyntheticPostures, acceptable, family_counts, ho
                       synthesize)
 from .families import FAMILIES
 from .pose import Pose
-from .skeleton import SEGMENT_LENGTHS, SIDES, STANDING_ANKLE_Y
+from .skeleton import MEAN_BODY, PROPORTION_SD, PROPORTION_TRUNCATE, SEGMENT_LENGTHS, SIDES, STANDING_ANKLE_Y, \
+    draw_bodies
 
 __all__ = ["synthesize", "SyntheticPostures", "FAMILIES", "family_counts", "acceptable", "horizontal_left",
-           "normalise", "MIN_LEFT", "Pose", "SEGMENT_LENGTHS", "SIDES", "STANDING_ANKLE_Y"]
+           "normalise", "MIN_LEFT", "Pose", "SEGMENT_LENGTHS", "SIDES", "STANDING_ANKLE_Y", "MEAN_BODY",
+           "PROPORTION_SD", "PROPORTION_TRUNCATE", "draw_bodies"]

@@ -6,7 +6,7 @@ import numpy as np
 from .kinematics import forward_kinematics
 from .numerics import apply, cos, vec
 from .rotations import flex_abd_to_swing, pelvis_rotation
-from .skeleton import ANGLE_KEYS, ARM_KEYS, HIP_DROP, HIP_HALF, LEG_KEYS, SHANK, SIDES, SIGN, THIGH
+from .skeleton import ANGLE_KEYS, ARM_KEYS, HIP_DROP, LEG_KEYS, SIDES, SIGN, draw_bodies
 
 
 class Pose:
@@ -27,8 +27,10 @@ class Pose:
     (arm_to / foot_at) overrides the angles of that limb where it applies.
     """
 
-    def __init__(self, n: int):
+    def __init__(self, n: int, rng=None):
+        """n postures, each with its own body drawn from `rng` (skeleton.draw_bodies; None: the mean)."""
         self.n = n
+        self.body = draw_bodies(rng, n)
         self.a = {k: np.zeros(n) for k in ANGLE_KEYS}
         self.shrug = {s: np.zeros(n) for s in SIDES}
         self.arm_ik = {s: [] for s in SIDES}
@@ -74,13 +76,14 @@ class Pose:
     # where a hip is before any variation: families need it to put the floor
     def hip(self, s):
         r = pelvis_rotation({k: np.radians(self.a[k]) for k in ("yaw", "pitch", "roll", "spin")})
-        return apply(r, vec(self.n, (SIGN[s] * HIP_HALF, -HIP_DROP, 0.0)))
+        return apply(r, vec(self.n, (SIGN[s] * self.body["hip_half"], -HIP_DROP, 0.0)))
 
     def floor_for(self, s, knee, foot_x, foot_z):
         """The ankle height that lets leg s reach (foot_x, ?, foot_z) with `knee` flexion."""
         hip = self.hip(s)
         k = np.radians(knee)
-        reach2 = THIGH ** 2 + SHANK ** 2 + 2 * THIGH * SHANK * cos(k)
+        thigh, shank = self.body["thigh"], self.body["shank"]
+        reach2 = thigh ** 2 + shank ** 2 + 2 * thigh * shank * cos(k)
         horiz2 = (foot_x - hip[:, 0]) ** 2 + (foot_z - hip[:, 2]) ** 2
         return hip[:, 1] - np.sqrt(np.maximum(reach2 - horiz2, 0.0025))
 

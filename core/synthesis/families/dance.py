@@ -11,7 +11,7 @@ from ..skeleton import SIDES, SIGN
 
 def dance(rng, n):
     """Social and club dance: disco point, ballroom hold, hip-hop bounce, arms up and swaying."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     v = u.pick(1, 1, 1, 1)
     P["pitch"] = np.where(v == 2, u(5, 15), u(-5, 5))
     P["roll"] = u(-10, 10)                    # the hips sway
@@ -73,7 +73,7 @@ def _port_de_bras(P, s, u, arm):
 
 def ballet_position(rng, n):
     """The five positions of the feet, legs straight, with the positions of the arms."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     P["pitch"], P["roll"] = u(-2, 2), u(-2, 2)
     P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-6, 2), u(-3, 3), u(-6, 6)
     position = 1 + u.pick(1, 1, 1, 1, 1)
@@ -88,7 +88,7 @@ def ballet_position(rng, n):
 
 def plie(rng, n):
     """Demi and grand plié in first, second, fourth and fifth: knees open over turned-out toes."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     P["pitch"], P["roll"] = u(-3, 3), u(-2, 2)
     P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-5, 3), u(-3, 3), u(-6, 6)
     position = np.choose(u.pick(2, 3, 1, 2), [1, 2, 4, 5])
@@ -109,7 +109,7 @@ def arabesque(rng, n):
     hip extension against the pelvis->neck line and allows only 45 degrees, so
     here the torso leans forward by (leg angle - 45) and more.
     """
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     leg = u(50, 95)                            # the working thigh's angle behind the vertical
     lean = np.maximum(leg - 42.0, 0.0) + u(3, 15)
     P["pitch"], P["spine_flex"] = 0.7 * lean, 0.3 * lean
@@ -130,7 +130,7 @@ def arabesque(rng, n):
 
 def attitude(rng, n):
     """Attitude: the right leg raised behind (derrière) or in front (devant), the knee bent and turned out."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     behind = u.chance(0.6)
     leg = u(45, 85)
     lean = np.where(behind, np.maximum(leg - 42.0, 0.0) + u(3, 12), u(-5, 5))
@@ -148,7 +148,7 @@ def attitude(rng, n):
 
 def passe(rng, n):
     """Passé (retiré): on the left leg, the right toe at the standing knee, the right knee turned out."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     P["pitch"], P["roll"] = u(-3, 3), u(-3, 3)
     P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-6, 3), u(-4, 4), u(-6, 6)
     P.leg("l", flex=P["pitch"] + u(-3, 3), abd=u(0, 4) - P["roll"], rot=-u(20, 45), knee=u(0, 6))

@@ -14,7 +14,7 @@ from ..skeleton import SIDES, SIGN
 def walk(rng, n):
     """A full walking cycle, slow (0.6 m/s) to brisk (2.1 m/s), on level or uneven ground, arms swinging
     or busy."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     pace = u.pick(1, 2, 1)     # slow / normal / brisk
     speed = np.choose(pace, [u(0.6, 1.0), u(1.0, 1.55), u(1.55, 2.1)])
     swing = walk_gait(P, u, u(0, 1), speed, rough=u.chance(0.15))
@@ -25,7 +25,7 @@ def walk(rng, n):
 def walk_turn(rng, n):
     """Walking round a corner to the left: a step turn (the left foot opens toward the new way) or
     a spin turn (the right leg crosses over); the chest leads the turn and the body leans into it."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     speed = u(0.6, 1.6)
     spin = u.chance(0.4)
     big, small = u(20, 55), u(0, 20)
@@ -39,7 +39,7 @@ def walk_turn(rng, n):
 
 def walk_back(rng, n):
     """Walking backward: the gait run in reverse, the trunk leaning a little forward, arms swinging less."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     speed = u(0.5, 1.3)
     swing = walk_gait(P, u, u(0, 1), speed, lean=u(3, 12), backward=True)
     k = u.pick(3, 1)
@@ -51,7 +51,7 @@ def walk_back(rng, n):
 
 def side_step(rng, n):
     """Side-stepping to the left: step and close, a low defensive slide, or crossing over (carioca)."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     v = u.pick(3, 2, 1)        # step-close / low slide / crossover
     swing = side_gait(P, u, u(0, 1), low=v == 1, cross=v == 2)
     for s in SIDES:
@@ -64,7 +64,7 @@ def side_step(rng, n):
 
 def run(rng, n):
     """A full running cycle from a jog (~3 m/s) to a sprint: flight phases, arms bent and pumping."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     b = np.choose(u.pick(3, 2, 1), [u(0, 0.35), u(0.35, 0.7), u(0.7, 1.0)])     # jog / run / sprint
     swing = run_gait(P, u, u(0, 1), b)
     run_arms(P, u, swing, b)
@@ -73,7 +73,7 @@ def run(rng, n):
 
 def turn(rng, n):
     """Turning on the spot: stepping round (hips lead, feet cross or open) or looking back over the shoulder."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     step = u.chance(0.65)
     P["pitch"], P["roll"] = u(-2, 8), u(-6, 6)
     P["spine_twist"] = np.where(step, u(10, 40), u(25, 45))
@@ -90,7 +90,7 @@ def turn(rng, n):
 
 def stairs(rng, n):
     """Climbing or going down stairs (or a step, a kerb): a hand on the rail or the arms swinging a little."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     up = u.chance(0.5)
     phase = u(0, 1)
     P["pitch"] = np.where(up, u(5, 15), u(-2, 6))
@@ -116,7 +116,7 @@ def stairs(rng, n):
 
 def climb(rng, n):
     """Climbing: a ladder (hand over hand, knees up in turn), scrambling onto a ledge, or hanging from a bar."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     v = u.pick(3, 2, 2)          # ladder / onto a ledge / hanging
     P["pitch"] = np.choose(v, [u(-5, 10), u(30, 60), u(-10, 10)])
     P["roll"], P["spine_twist"], P["spine_side"] = u(-4, 4), u(-8, 8), u(-5, 5)

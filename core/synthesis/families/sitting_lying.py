@@ -10,7 +10,7 @@ from ..skeleton import NAME, SIDES, SIGN
 
 def sit_chair(rng, n):
     """Sitting on a chair: upright, leaning forward on the knees, slouched; legs crossed or not."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     trunk = u.pick(4, 2, 1)          # upright / leaning forward / slouched back
     P["pitch"] = np.choose(trunk, [u(-8, 6), u(0, 10), u(-25, -12)])
     P["spine_flex"] = np.choose(trunk, [u(-8, 8), u(15, 40), u(5, 20)])
@@ -43,7 +43,7 @@ def sit_chair(rng, n):
 
 def sit_floor(rng, n):
     """Sitting on the floor: legs out, knees hugged, loosely cross-legged, or lounging to one side."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     v = u.pick(3, 3, 3, 2)     # long sit / knees up / cross-legged / side-sit (leaning on the right hand)
     floor = -u(0.02, 0.06)     # the ankles a few cm below a pelvis 0.1 m off the floor
     P["pitch"] = np.choose(v, [u(-25, -5), u(-20, 0), u(-8, 8), u(-5, 8)])
@@ -88,7 +88,7 @@ def sit_floor(rng, n):
 
 def kneel_one(rng, n):
     """On the right knee, left foot planted in front (taking a knee, tying a shoe, proposing)."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     P["pitch"], P["roll"] = u(-5, 10), u(-4, 4)
     P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-5, 15), u(-5, 5), u(-10, 10)
     thigh = u(-12, 15)        # the kneeling thigh's angle forward of the vertical
@@ -116,7 +116,7 @@ def kneel_both(rng, n):
     Sitting on the heels (seiza) bends the knees some 165 degrees; core.limits
     allows 160 and MAX_HINGE keeps 155, so the pelvis sits a little high.
     """
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     v = u.pick(3, 3, 2)       # upright / sitting back on the heels / all fours
     P["pitch"] = np.choose(v, [u(-5, 8), u(-5, 10), u(75, 95)])
     P["roll"] = u(-4, 4)
@@ -145,7 +145,7 @@ def kneel_both(rng, n):
 
 def crouch(rng, n):
     """Crouching and squatting, feet flat or on the toes, from a half squat to a deep one."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     h = u(0.3, 0.75)                   # the pelvis above the ankles
     depth = (0.75 - h) / 0.45          # 0 half squat .. 1 deep
     P["pitch"] = u(5, 15) + 20 * depth
@@ -169,7 +169,7 @@ def crouch(rng, n):
 
 def lie_supine(rng, n):
     """On the back: legs out or knees up, arms by the sides, out, overhead or behind the head."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     P["pitch"], P["spin"] = -90 + u(-5, 5), u(-15, 15)
     P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-5, 10), u(-8, 8), u(-8, 8)
     knees_up = u.pick(3, 2, 1)    # flat / both knees up / one knee up
@@ -192,7 +192,7 @@ def lie_supine(rng, n):
 
 def lie_prone(rng, n):
     """Face down: arms by the sides, overhead, folded under the head, or up on the elbows (sphinx)."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     P["pitch"], P["spin"] = 90 + u(-5, 5), u(-15, 15)
     k = u.pick(2, 2, 3, 2)      # by the sides / overhead / under the head / sphinx
     P["spine_flex"] = np.where(k == 3, -u(18, 32), u(-12, 3))   # extension lifts the chest
@@ -218,7 +218,7 @@ def lie_side(rng, n):
     side puts both the hip and the shoulder line vertical, and CONTRACT §1's
     facing (taken from those lines on the floor plane) would be undefined.
     """
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     P["roll"] = 90 + u(-4, 4)
     P["spin"] = np.where(u.chance(0.5), 1.0, -1.0) * u(12, 35)
     # a little lateral bend: the shoulders are broader than the hips, the chest rests higher

@@ -47,7 +47,7 @@ def _dribble_hand(P, u, s, low, ahead):
 def dribble(rng, n):
     """Dribbling a basketball with the right hand: standing ready, walking or jogging forward, backing
     up, sliding sideways, or crossing over in front; the free arm out to shield the ball."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     v = u.pick(2, 3, 2, 2, 2)     # ready stance / walk / jog / backward / sideways
     phase = u(0, 1)
     low = u.chance(0.35)          # low and protective, or a casual, upright dribble
@@ -74,7 +74,7 @@ def dribble(rng, n):
 def shoot(rng, n):
     """A basketball shot and its passes: the triple-threat hold, the dip, the set point above the
     forehead, the release and follow-through (often in the air), a chest pass, an overhead catch."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     v = u.pick(2, 2, 3, 3, 2, 1)  # hold / dip / set / release / chest pass / overhead
     air = u.chance(0.5) & ((v == 2) | (v == 3) | (v == 5))
     P["pitch"] = np.choose(v, [u(15, 35), u(10, 30), u(-5, 8), u(-8, 5), u(5, 20), u(-5, 5)])
@@ -116,7 +116,7 @@ def shoot(rng, n):
 
 def jump_takeoff(rng, n):
     """The jump's takeoff: the countermovement crouch (arms back) or the push-off (arms swinging up)."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     v = u.pick(2, 2, 1)    # crouch / push-off / one-leg takeoff (right knee driving up)
     P["pitch"] = np.choose(v, [u(20, 40), u(5, 20), u(0, 10)])
     P["spine_flex"] = np.choose(v, [u(10, 30), u(0, 15), u(-5, 10)])
@@ -140,7 +140,7 @@ def jump_air(rng, n):
     Seen from the pelvis, a straight-legged body in the air is a standing one;
     the knees and hips are bent as a jumper's are in photographs.
     """
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     v = u.pick(3, 2, 2, 2, 1)   # tuck / star / split leap / straight / layup
     P["pitch"] = np.choose(v, [u(0, 20), u(-5, 5), u(5, 20), u(-5, 5), u(-5, 5)])
     P["spine_flex"] = np.choose(v, [u(10, 30), u(-10, 5), u(-5, 10), u(-5, 5), u(-5, 10)])
@@ -165,7 +165,7 @@ def jump_air(rng, n):
 
 def jump_land(rng, n):
     """Landing: legs reaching for the floor, then the absorbing crouch, arms out for balance."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     crouched = u.chance(0.7)
     P["pitch"] = np.where(crouched, u(15, 35), u(0, 15))
     P["spine_flex"] = np.where(crouched, u(10, 30), u(0, 10))
@@ -181,7 +181,7 @@ def jump_land(rng, n):
 
 def throw(rng, n):
     """A right-handed overhand throw: wind-up, release, follow-through (phase 0 .. 1)."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     t = u(0, 1)
     key = (0.0, 0.5, 1.0)
     P["spine_twist"] = keyframes(u, t, key, [(-50, -30), (10, 25), (25, 40)])   # chest turned away, then through
@@ -208,7 +208,7 @@ def throw(rng, n):
 
 def kick(rng, n):
     """Right-leg kicks: front kick (chamber or extended), side kick, roundhouse, a football kick."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     v = u.pick(2, 1, 1, 2)      # front / side / roundhouse / football
     P["pitch"] = np.choose(v, [u(-15, 0), u(0, 10), u(-5, 10), u(-10, 5)])
     P["roll"] = np.choose(v, [u(-4, 4), -u(10, 25), -u(5, 15), u(-5, 5)])
@@ -254,7 +254,7 @@ def _guard_hand(P, s, u, where=None):
 
 def punch(rng, n):
     """Boxing: jab (left), cross (right), hook, uppercut; the other hand keeps guard."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     P["pitch"], P["roll"] = u(0, 10), u(-3, 3)
     _fight_stance(P, u)
     P["spine_flex"], P["spine_side"] = u(0, 12), u(-5, 5)
@@ -271,7 +271,7 @@ def punch(rng, n):
 
 def guard(rng, n):
     """Guard stances: boxing guard, karate front stance with a low block, fencing en garde."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     v = u.pick(3, 2, 1)
     box, karate, fence = v == 0, v == 1, v == 2
     P["pitch"], P["roll"] = u(0, 10), u(-3, 3)

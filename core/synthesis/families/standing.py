@@ -13,7 +13,7 @@ from ..skeleton import SIDES, SIGN, STANDING_ANKLE_Y
 
 def stand(rng, n):
     """Standing at ease, weight on both feet, arms at rest or busy."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     P["pitch"], P["roll"] = u(-3, 3), u(-3, 3)
     P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-6, 8), u(-4, 4), u(-8, 8)
     stand_legs(P, u, width=(1, 9))
@@ -34,7 +34,7 @@ def stand(rng, n):
 
 def contrapposto(rng, n):
     """Weight on the right leg: right hip up, left knee eased, shoulders tilted the other way."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     rho = u(3, 9)
     P["roll"], P["pitch"] = -rho, u(-3, 4)
     P["spine_side"] = -(rho + u(1, 6))            # the chest tips over the standing leg
@@ -52,7 +52,7 @@ def contrapposto(rng, n):
 
 def idle(rng, n):
     """Standing about: the weight shifted onto the left leg, looking round, a small step, fidgeting."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     v = u.pick(3, 3, 2)           # weight shift / looking round (feet stay, the body turns) / a small step
     P["pitch"], P["spine_flex"], P["spine_side"] = u(-3, 4), u(-5, 8), u(-4, 4)
     # weight over the left foot: the pelvis shifted left, the unloaded right hip lower, its knee easy
@@ -91,7 +91,7 @@ def idle(rng, n):
 
 def reach_up(rng, n):
     """Reaching up to a high shelf: one or both arms overhead, the body stretched."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     P["pitch"], P["roll"] = u(-5, 3), u(-4, 4)
     P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-15, 0), u(0, 12), u(-10, 10)
     stand_legs(P, u, width=(1, 8))
@@ -104,7 +104,7 @@ def reach_up(rng, n):
 
 def reach_forward(rng, n):
     """Reaching forward for something: the arm out, the shoulder and trunk following, perhaps a step."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     P["pitch"], P["roll"] = u(0, 15), u(-4, 4)
     P["spine_flex"], P["spine_twist"], P["spine_side"] = u(5, 35), u(5, 25), u(-5, 5)
     P.arm("r", e=u(60, 115), p=u(-25, 40), r=u(-20, 40), elbow=u(0, 30))
@@ -122,7 +122,7 @@ def reach_forward(rng, n):
 def reach_down(rng, n):
     """Reaching down to the floor: stooping from the hips, squatting to lift, a golfer's one-leg pick-up,
     or a suitcase at the side (knees bent, trunk leaning over)."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     v = u.pick(3, 2, 1, 1)      # stoop / squat-lift / golfer's lift (left leg back) / sideways
     P["pitch"] = np.choose(v, [u(45, 80), u(25, 45), u(55, 80), u(15, 35)])
     P["spine_flex"] = np.choose(v, [u(20, 45), u(10, 35), u(5, 20), u(0, 20)])
@@ -153,7 +153,7 @@ def pick_up(rng, n):
     """Picking something up from the floor and rising with it, as one motion (phase 0 standing, 0.5
     at the bottom, 1 up again with the object held at the waist): a stoop from the hips with soft
     knees, or a squat lift with the back kept straight; one hand or both."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     t = u(0, 1)
     squat = u.chance(0.45)
     depth = sin(np.pi * t)                    # 0 upright .. 1 at the bottom
@@ -188,7 +188,7 @@ def pick_up(rng, n):
 
 def arms_raised(rng, n):
     """Arms up: straight up, a V, hands up (goal posts), a T, one-arm wave, hands clasped overhead."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     P["pitch"], P["roll"] = u(-4, 4), u(-4, 4)
     P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-12, 5), u(-5, 5), u(-8, 8)
     stand_legs(P, u, width=(1, 12))
@@ -208,7 +208,7 @@ def arms_raised(rng, n):
 
 def arms_crossed(rng, n):
     """Arms folded across the chest, each hand by the other elbow."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     P["pitch"], P["roll"] = u(-4, 3), u(-5, 5)
     P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-10, 5), u(-5, 5), u(-8, 8)
     weight = u.chance(0.4)
@@ -227,7 +227,7 @@ def arms_crossed(rng, n):
 
 def hands_on_hips(rng, n):
     """Hands on the hips, elbows out (both, or one with the other arm free)."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     P["pitch"], P["roll"] = u(-4, 4), u(-6, 6)
     P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-10, 6), u(-6, 6), u(-8, 8)
     stand_legs(P, u, width=(2, 14))
@@ -243,7 +243,7 @@ def hands_on_hips(rng, n):
 
 def point(rng, n):
     """Pointing with the right arm: ahead, to the side, up or down; the chest turns with it."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     P["pitch"], P["roll"] = u(-3, 4), u(-4, 4)
     e, p = u(40, 130), u(-30, 90)
     P.arm("r", e=e, p=p, r=u(30, 90), elbow=u(0, 15))
@@ -260,7 +260,7 @@ def point(rng, n):
 
 def carry_front(rng, n):
     """Carrying a box in front with both hands, standing or walking, leaning back against the load."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     walking = u.chance(0.5)
     P["pitch"], P["roll"] = u(-5, 3), u(-3, 3)
     P["spine_flex"], P["spine_side"] = u(-14, 0), u(-3, 3)
@@ -276,7 +276,7 @@ def carry_front(rng, n):
 
 def carry_shoulder(rng, n):
     """Carrying a load on the right shoulder, the right hand steadying it, the body leaning away."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     walking = u.chance(0.5)
     P["pitch"], P["roll"] = u(-3, 5), u(-3, 3)
     P["spine_flex"], P["spine_side"] = u(-3, 10), u(2, 10)

@@ -6,7 +6,7 @@ import numpy as np
 from ..numerics import cos, sin
 from ..pose import Pose
 from ..sampling import Draw
-from ..skeleton import SHANK, SIDES, SIGN, THIGH
+from ..skeleton import SIDES, SIGN
 
 
 # ---- yoga
@@ -22,7 +22,7 @@ def _prayer(P, s, u, overhead, where):
 
 def yoga_tree(rng, n):
     """Tree: on the left leg, the right sole on the inner thigh or calf, knee wide; palms together."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     P["pitch"], P["roll"] = u(-3, 4), u(-4, 2)
     P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-6, 4), u(-4, 4), u(-6, 6)
     P.leg("l", flex=P["pitch"] + u(-3, 3), abd=u(0, 4) - P["roll"], rot=u(-15, 5), knee=u(0, 6))
@@ -47,7 +47,8 @@ def _lunge(P, u, knee, back_knee, front, width, yaw):
     floor = P.floor_for("l", u(*knee), fx, fz)
     hip = P.hip("r")
     k = np.radians(u(*back_knee))
-    reach2 = THIGH ** 2 + SHANK ** 2 + 2 * THIGH * SHANK * cos(k)
+    thigh, shank = P.body["thigh"], P.body["shank"]
+    reach2 = thigh ** 2 + shank ** 2 + 2 * thigh * shank * cos(k)
     behind = np.sqrt(np.maximum(reach2 - (hip[:, 1] - floor) ** 2 - (W / 2 + hip[:, 0]) ** 2, 0.01))
     P.foot_at("l", (fx, floor, fz), (0.1, 0.2, 1.0))
     P.foot_at("r", (-W / 2, floor, hip[:, 2] - behind), (-0.3, 0.2, 1.0))
@@ -61,7 +62,7 @@ def yoga_warrior1(rng, n):
     degrees of hip extension: the torso leans up to ~15 degrees forward and
     the front knee is a little higher, and the limits redraw the rest.
     """
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     P["pitch"], P["roll"] = u(0, 10), u(-3, 3)
     _lunge(P, u, knee=(60, 95), back_knee=(5, 25), front=(0.4, 0.6), width=(0.1, 0.25), yaw=(-15, 0))
     P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-5, 5), u(-4, 4), u(0, 15)
@@ -74,7 +75,7 @@ def yoga_warrior1(rng, n):
 
 def yoga_warrior2(rng, n):
     """Warrior II: wide stance, front knee over the ankle, hips open, arms out along the legs' line."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     P["pitch"], P["roll"] = u(0, 8), u(-3, 3)
     g = np.radians(u(18, 35))          # the legs' line, ahead of the hips' left-right line
     S = u(1.0, 1.3)
@@ -91,7 +92,7 @@ def yoga_warrior2(rng, n):
 
 def yoga_warrior3(rng, n):
     """Warrior III: on the left leg, torso and right leg in one horizontal line."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     tilt = u(68, 90)
     P["pitch"], P["roll"] = tilt, u(-4, 4)
     P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-6, 8), u(-4, 4), u(-6, 6)
@@ -110,7 +111,7 @@ def yoga_warrior3(rng, n):
 
 def taichi_horse(rng, n):
     """Horse stance: feet two shoulder-widths apart, knees bent out over the toes, torso upright."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     P["pitch"], P["roll"] = u(-3, 8), u(-3, 3)
     P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-5, 5), u(-4, 4), u(-15, 15)
     half = u(0.28, 0.45)
@@ -132,7 +133,7 @@ def taichi_horse(rng, n):
 
 def taichi_bow(rng, n):
     """Bow stance: front (left) knee bent over the foot, back leg nearly straight; push, brush knee, ward off."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     P["pitch"], P["roll"] = u(0, 8), u(-3, 3)
     _lunge(P, u, knee=(45, 80), back_knee=(10, 30), front=(0.3, 0.45), width=(0.2, 0.35), yaw=(-35, 0))
     P["spine_flex"], P["spine_side"] = u(-3, 8), u(-4, 4)
@@ -151,7 +152,7 @@ def taichi_bow(rng, n):
 
 def taichi_single_whip(rng, n):
     """Single whip: bow stance to the left, left palm pushing out, right arm long behind in a hook."""
-    u, P = Draw(rng, n), Pose(n)
+    u, P = Draw(rng, n), Pose(n, rng)
     P["pitch"], P["roll"] = u(0, 8), u(-3, 3)
     _lunge(P, u, knee=(40, 75), back_knee=(10, 30), front=(0.3, 0.45), width=(0.2, 0.4), yaw=(-50, -25))
     P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-3, 6), u(-4, 4), u(10, 35)

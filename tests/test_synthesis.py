@@ -84,7 +84,7 @@ def corr(a, b):
 def test_fast_and_big_enough(lib):
     postures, seconds = lib
     assert seconds < 10.0
-    assert 40000 >= len(postures) == 28000 >= 20000
+    assert 50000 >= len(postures) == 30000 >= 20000
 
 
 def test_shapes_and_types(postures):
@@ -245,7 +245,7 @@ def test_every_family_function_is_in_the_table():
         defined.update({name: fn for name, fn in vars(module).items()
                         if inspect.isfunction(fn) and fn.__module__ == module.__name__ and not name.startswith("_")})
     table = {name: fn for name, fn, _ in families.FAMILY_TABLE}
-    assert len(table) == len(families.FAMILY_TABLE) == len(S.FAMILIES) == 51
+    assert len(table) == len(families.FAMILY_TABLE) == len(S.FAMILIES) == 56
     assert table == defined
 
 
@@ -611,10 +611,15 @@ def test_carrying(postures):
 
 def test_arabesque(postures):
     j = fam(postures, "arabesque")
-    back = np.minimum(j[:, J["left_ankle"], 2], j[:, J["right_ankle"], 2])
-    raised = np.maximum(y(j, "left_ankle"), y(j, "right_ankle"))
-    stance = np.minimum(y(j, "left_ankle"), y(j, "right_ankle"))
-    assert np.all(back < -0.4) and np.all(raised > -0.65) and np.all(stance < -0.8)
+    ankles = j[:, [J["left_ankle"], J["right_ankle"]]]
+    high = np.argmax(ankles[:, :, 1], axis=1)
+    foot = ankles[np.arange(len(j)), high]
+    stance = ankles[np.arange(len(j)), 1 - high]
+    # the working foot behind (or behind to the side, in a sideways arabesque), well off the floor
+    assert np.all(foot[:, 2] < -0.2) and np.all(np.hypot(foot[:, 0], foot[:, 2]) > 0.4)
+    assert np.median(foot[:, 2]) < -0.5
+    assert np.all(foot[:, 1] > stance[:, 1] + 0.1) and np.median(foot[:, 1]) > -0.5
+    assert np.all(stance[:, 1] < -0.8)
 
 
 def test_passe_and_tree_foot_at_the_other_leg(postures):
@@ -642,3 +647,56 @@ def test_stances_feet_on_one_floor(postures, name):
 def test_horse_stance_is_wide(postures):
     j = fam(postures, "taichi_horse")
     assert np.all(np.abs(j[:, J["left_ankle"], 0] - j[:, J["right_ankle"], 0]) > 0.45)
+
+
+# ---------------------------------------------------------------- the everyday postures of photos
+
+
+def test_on_the_phone(postures):
+    j = fam(postures, "phone")
+    assert np.all((lowest_ankle(j) > -0.97) & (lowest_ankle(j) < -0.75))
+    top = np.maximum(y(j, "left_wrist"), y(j, "right_wrist")) - y(j, "neck")
+    assert 0.3 < np.mean(top > 0.05) < 0.8                  # at the ear, a selfie, a photo
+    reach = np.linalg.norm(j[:, J["right_wrist"]] - j[:, J["right_shoulder"]], axis=-1)
+    assert np.mean(reach > 0.45) > 0.15                     # the selfie arm out straight
+    assert np.all(tilt(j) < 45)
+
+
+def test_leaning(postures):
+    j = fam(postures, "lean")
+    assert np.all((lowest_ankle(j) > -0.97) & (lowest_ankle(j) < -0.75))
+    back = j[:, J["neck"], 2] < -0.05                       # against a wall behind
+    forward = tilt(j) > 25                                  # on the forearms on a railing
+    assert np.mean(back) > 0.15 and np.mean(forward) > 0.15
+    wrists = j[forward][:, [J["left_wrist"], J["right_wrist"]]]
+    assert np.median(wrists[:, :, 2]) > 0.3 and np.median(wrists[:, :, 1]) > -0.1   # ahead, at waist height up
+    side = np.abs(j[:, J["neck"], 0]) > 0.06                # a shoulder against a wall beside
+    assert np.mean(side) > 0.1
+
+
+def test_bent_over(postures):
+    j = fam(postures, "bend_over")
+    t = tilt(j)
+    assert np.all(t > 15) and np.median(t) > 40
+    assert np.all((lowest_ankle(j) > -0.97) & (lowest_ankle(j) < -0.7))
+    hands = np.minimum(y(j, "left_wrist"), y(j, "right_wrist"))
+    assert np.mean(hands < -0.3) > 0.4                      # at the knees or the toes
+
+
+def test_developpe(postures):
+    j = fam(postures, "developpe")
+    raised = np.maximum(y(j, "left_ankle"), y(j, "right_ankle"))
+    stance = np.minimum(y(j, "left_ankle"), y(j, "right_ankle"))
+    assert np.all(stance < -0.75) and np.all(raised > stance + 0.15) and np.median(raised) > -0.3
+    ankles = j[:, [J["left_ankle"], J["right_ankle"]]]
+    high = ankles[np.arange(len(j)), np.argmax(ankles[:, :, 1], axis=1)]
+    assert np.mean(np.abs(high[:, 0]) > np.abs(high[:, 2])) > 0.35    # to the side (à la seconde)
+    assert np.mean(high[:, 2] > np.abs(high[:, 0])) > 0.25            # in front (devant)
+
+
+def test_port_de_bras(postures):
+    j = fam(postures, "port_de_bras")
+    assert np.all(lowest_ankle(j) < -0.8)
+    assert np.mean(j[:, J["neck"], 2] < -0.08) > 0.25       # bending back
+    assert np.mean(np.abs(j[:, J["neck"], 0]) > 0.12) > 0.15   # to the side
+    assert np.mean(tilt(j) > 40) > 0.1                      # forward from the hips

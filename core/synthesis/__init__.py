@@ -15,7 +15,7 @@ its source.
 Locomotion is drawn as full cycles (gait.py). Most of the library is such
 everyday motion; the rarer poses have fewer postures each.
 
-    postures = synthesize(count=28000, seed=0)
+    postures = synthesize(count=30000, seed=0)
     postures.joints        # (N, 14, 3) float64, facing +Z, pelvis at the origin
     postures.family        # (N,) family name of each posture
     postures.mirror_index  # (N,) the index of each posture's left/right mirror
@@ -38,7 +38,7 @@ The modules, from the bottom up:
     pose         Pose: a batch of joint angles and hand/foot targets
     sampling     random draws and the building blocks every family uses
     gait         walking, running and side-stepping cycles; stair curves
-    families     the 51 families, by kind, and their weights
+    families     the 56 families, by kind, and their weights
     library      acceptance, normalising, mirroring: synthesize()
 
 Conventions (core/body.py): Y up, the body faces +Z with its left toward +X.

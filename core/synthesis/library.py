@@ -96,7 +96,7 @@ class SyntheticPostures:
         return {name: int(np.sum(self.family == name)) for name in self.FAMILIES}
 
 
-def synthesize(count: int = 28000, seed: int = 0) -> SyntheticPostures:
+def synthesize(count: int = 30000, seed: int = 0) -> SyntheticPostures:
     """The built-in posture library: `count` postures (even), `seed` >= 0, deterministic."""
     if count < 0 or seed < 0:
         raise ValueError("count and seed must be non-negative")

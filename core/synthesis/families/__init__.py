@@ -1,4 +1,4 @@
-"""The 51 posture families, grouped by kind.
+"""The 56 posture families, grouped by kind.
 
 Each family is a function (rng, n) -> n postures (n, 14, 3), in any facing,
 that draws joint angles around a few key poses or along a whole motion. Sided
@@ -6,12 +6,12 @@ poses are drawn one way round (usually right-handed / right leg working);
 synthesize() adds the mirror image of every posture.
 """
 
-from .dance import arabesque, attitude, ballet_position, dance, passe, plie
+from .dance import arabesque, attitude, ballet_position, dance, developpe, passe, plie, port_de_bras
 from .locomotion import climb, run, side_step, stairs, turn, walk, walk_back, walk_turn
 from .sitting_lying import crouch, kneel_both, kneel_one, lie_prone, lie_side, lie_supine, sit_chair, sit_floor
 from .sport import dribble, guard, jump_air, jump_land, jump_takeoff, kick, punch, shoot, throw
-from .standing import (arms_crossed, arms_raised, carry_front, carry_shoulder, contrapposto, hands_on_hips, idle,
-                       pick_up, point, reach_down, reach_forward, reach_up, stand)
+from .standing import (arms_crossed, arms_raised, bend_over, carry_front, carry_shoulder, contrapposto, hands_on_hips,
+                       idle, lean, phone, pick_up, point, reach_down, reach_forward, reach_up, stand)
 from .yoga_taichi import (taichi_bow, taichi_horse, taichi_single_whip, yoga_tree, yoga_warrior1, yoga_warrior2,
                           yoga_warrior3)
 
@@ -69,5 +69,10 @@ FAMILY_TABLE = (
     ("taichi_horse", taichi_horse, 0.6),
     ("taichi_bow", taichi_bow, 0.6),
     ("taichi_single_whip", taichi_single_whip, 0.6),
+    ("phone", phone, 1.0),
+    ("lean", lean, 0.8),
+    ("bend_over", bend_over, 0.7),
+    ("developpe", developpe, 0.6),
+    ("port_de_bras", port_de_bras, 0.6),
 )
 FAMILIES = tuple(name for name, _, _ in FAMILY_TABLE)

@@ -1,5 +1,5 @@
 """Dance: social and club dance, and ballet (the five positions, plié,
-arabesque, attitude, passé)."""
+arabesque, attitude, passé, développé, port de bras)."""
 
 import numpy as np
 
@@ -48,7 +48,7 @@ _BALLET_FEET = {  # the five positions: (left ankle x, z), (right ankle x, z), m
 
 
 def _ballet_feet(P, u, position, knee, turnout):
-    """Both feet in the given positions, knees bent by `knee` over turned-out feet."""
+    """Both feet in the given positions, knees bent by `knee` over turned-out feet; returns the floor."""
     for side_i, s in enumerate(SIDES):
         sg = SIGN[s]
         x = np.choose(position - 1, [_BALLET_FEET[p][side_i][0] for p in range(1, 6)])
@@ -57,6 +57,7 @@ def _ballet_feet(P, u, position, knee, turnout):
             floor = P.floor_for("l", knee, x, z)
         t = np.radians(turnout)
         P.foot_at(s, (x * u(0.9, 1.1), floor, z), (sg * sin(t), 0.0, cos(t)))
+    return floor
 
 
 def _port_de_bras(P, s, u, arm):
@@ -110,13 +111,16 @@ def arabesque(rng, n):
     here the torso leans forward by (leg angle - 45) and more.
     """
     u, P = Draw(rng, n), Pose(n, rng)
-    leg = u(50, 95)                            # the working thigh's angle behind the vertical
+    leg = u(35, 100)                           # the working thigh's angle behind the vertical
     lean = np.maximum(leg - 42.0, 0.0) + u(3, 15)
     P["pitch"], P["spine_flex"] = 0.7 * lean, 0.3 * lean
-    P["roll"], P["spine_side"], P["spine_twist"] = u(-5, 3), u(-5, 5), u(-8, 8)
+    sideways = u.chance(0.3)                   # the leg out behind to the side, the hips opening
+    P["roll"] = np.where(sideways, -u(3, 12), u(-5, 3))
+    P["spine_side"], P["spine_twist"] = np.where(sideways, u(0, 12), u(-5, 5)), u(-15, 15)
     fondu = u.chance(0.25)                     # the standing knee bent (arabesque fondue)
-    P.leg("l", flex=P["pitch"] + u(-3, 3), abd=u(0, 5), rot=-u(20, 45), knee=np.where(fondu, u(15, 30), u(0, 6)))
-    P.leg("r", flex=P["pitch"] - leg, abd=u(0, 10), rot=-u(20, 45), knee=u(0, 8))
+    P.leg("l", flex=P["pitch"] + u(-3, 3), abd=u(0, 5) - P["roll"], rot=-u(20, 45),
+          knee=np.where(fondu, u(15, 35), u(0, 6)))
+    P.leg("r", flex=P["pitch"] - leg, abd=np.where(sideways, u(20, 45), u(0, 10)), rot=-u(20, 45), knee=u(0, 8))
     # first arabesque: left arm forward, right arm to the side; second: the other way; third: both forward
     k = u.pick(2, 2, 1)
     fwd = dict(e=u(90, 125), p=u(-10, 20), r=u(20, 60), elbow=u(0, 15))
@@ -132,13 +136,15 @@ def attitude(rng, n):
     """Attitude: the right leg raised behind (derrière) or in front (devant), the knee bent and turned out."""
     u, P = Draw(rng, n), Pose(n, rng)
     behind = u.chance(0.6)
-    leg = u(45, 85)
+    leg = u(35, 95)
     lean = np.where(behind, np.maximum(leg - 42.0, 0.0) + u(3, 12), u(-5, 5))
     P["pitch"], P["spine_flex"] = 0.7 * lean, 0.3 * lean
-    P["roll"], P["spine_side"], P["spine_twist"] = u(-5, 3), u(-5, 5), u(-8, 8)
-    P.leg("l", flex=P["pitch"] + u(-3, 3), abd=u(0, 5), rot=-u(20, 45), knee=u(0, 8))
-    P.leg("r", flex=np.where(behind, P["pitch"] - leg, P["pitch"] + u(50, 85)), abd=u(10, 30),
-          rot=-u(20, 50), knee=u(70, 105))
+    P["roll"], P["spine_side"], P["spine_twist"] = u(-6, 3), u(-6, 6), u(-15, 15)
+    fondu = u.chance(0.2)
+    P.leg("l", flex=P["pitch"] + u(-3, 3), abd=u(0, 5) - P["roll"], rot=-u(20, 45),
+          knee=np.where(fondu, u(15, 35), u(0, 8)))
+    P.leg("r", flex=np.where(behind, P["pitch"] - leg, P["pitch"] + u(40, 90)), abd=u(5, 40),
+          rot=-u(20, 50), knee=u(60, 110))
     # the working side's arm in fifth, the other in second
     P.arm("l", e=u(70, 95), p=u(70, 100), r=u(20, 50), elbow=u(10, 25))
     P.arm("r", e=u(150, 170), p=u(20, 50))         # IK start
@@ -149,14 +155,63 @@ def attitude(rng, n):
 def passe(rng, n):
     """Passé (retiré): on the left leg, the right toe at the standing knee, the right knee turned out."""
     u, P = Draw(rng, n), Pose(n, rng)
-    P["pitch"], P["roll"] = u(-3, 3), u(-3, 3)
-    P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-6, 3), u(-4, 4), u(-6, 6)
-    P.leg("l", flex=P["pitch"] + u(-3, 3), abd=u(0, 4) - P["roll"], rot=-u(20, 45), knee=u(0, 6))
-    t = np.radians(u(35, 65))                  # turnout of the working knee
+    P["pitch"], P["roll"] = u(-4, 5), u(-4, 4)
+    P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-8, 5), u(-5, 5), u(-15, 15)
+    fondu = u.chance(0.2)                      # the standing knee bent (preparing a pirouette)
+    P.leg("l", flex=P["pitch"] + u(-3, 3), abd=u(0, 4) - P["roll"], rot=-u(20, 45),
+          knee=np.where(fondu, u(15, 35), u(0, 6)))
+    t = np.radians(u(20, 70))                  # turnout of the working knee
     P.leg("r", flex=60, abd=40, knee=120)      # IK start
     P.foot_at("r", (-u(0.03, 0.08), u(-0.02, 0.06), u(0.04, 0.1)), (-sin(t), 0.2, cos(t)),
               anchor="left_knee")
     arm = u.pick(1, 1, 2, 1)
     _port_de_bras(P, "l", u, arm)
     _port_de_bras(P, "r", u, np.where(u.chance(0.7), arm, u.pick(0, 1, 1, 1, 0)))
+    return P.build(rng)
+
+
+def developpe(rng, n):
+    """The right leg extended, the knee straight: devant (in front) or à la seconde (to the side),
+    from 45 degrees to above the hip (a développé, a grand battement, a sideways arabesque), on a
+    straight or bent standing leg; the torso leans away from a high leg."""
+    u, P = Draw(rng, n), Pose(n, rng)
+    side = u.chance(0.55)
+    height = u(45, 110)                       # the working leg's angle from hanging
+    high = np.maximum(height - 70.0, 0.0)
+    P["pitch"] = np.where(side, u(-4, 6), -u(0, 8) - 0.2 * high)
+    P["roll"] = np.where(side, -(u(2, 8) + 0.2 * high), u(-3, 3))       # the working hip rides up
+    P["spine_flex"] = np.where(side, u(-6, 6), u(-10, 4))
+    P["spine_side"] = np.where(side, u(3, 12) + 0.3 * high, u(-4, 4))    # the chest away from the leg
+    P["spine_twist"] = u(-10, 10)
+    fondu = u.chance(0.25)
+    P.leg("l", flex=P["pitch"] + u(-3, 3), abd=u(0, 5) - P["roll"], rot=-u(20, 45),
+          knee=np.where(fondu, u(15, 35), u(0, 6)))
+    P.leg("r", flex=P["pitch"] + height, abd=u(0, 15), rot=-u(15, 45), knee=u(0, 10), where=~side)
+    P.leg("r", flex=P["pitch"] + u(0, 25), abd=height + P["roll"], rot=-u(20, 50), knee=u(0, 10), where=side)
+    arm = u.pick(3, 1, 1)                     # both in second / the working side's in fifth / in first
+    _port_de_bras(P, "l", u, np.choose(arm, [2, 2, 1]))
+    _port_de_bras(P, "r", u, np.choose(arm, [2, 3, 1]))
+    return P.build(rng)
+
+
+def port_de_bras(rng, n):
+    """Bending the body with the arms: back (cambré, the arms in fifth or in second), to the side
+    (the right arm arcing over the head) or forward from the hips, the feet in first or fifth, or
+    the right foot in a pointe tendue (in front, to the side or behind)."""
+    u, P = Draw(rng, n), Pose(n, rng)
+    v = u.pick(3, 2, 1)                       # back / to the side / forward
+    P["pitch"] = np.choose(v, [-u(0, 12), u(-3, 3), u(40, 80)])
+    P["spine_flex"] = np.choose(v, [-u(12, 35), u(-5, 5), u(10, 35)])
+    P["spine_side"] = np.where(v == 1, u(15, 35), u(-5, 5))
+    P["roll"], P["spine_twist"] = u(-3, 3), u(-15, 15)
+    floor = _ballet_feet(P, u, np.where(u.chance(0.5), 1, 5), u(0, 6), u(45, 70))
+    way = u.pick(1, 1, 1)                     # the tendue in front / to the side / behind
+    reach = u(0.3, 0.45)
+    tendue = u.chance(0.3)
+    P.foot_at("r", (np.choose(way, [-0.02, -reach, -0.02]), floor + u(0.04, 0.08), np.choose(way, [reach, 0.0, -reach])),
+              (-0.3, 0.2, 1.0), where=tendue)
+    up = u.chance(0.6)
+    fifth_or = np.where(up, 3, np.where(v == 2, 0, 2))    # fifth, else second (bras bas bending forward)
+    _port_de_bras(P, "l", u, np.where(v == 1, np.where(up, 0, 4), fifth_or))
+    _port_de_bras(P, "r", u, np.where(v == 1, 3, fifth_or))
     return P.build(rng)

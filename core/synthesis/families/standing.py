@@ -1,6 +1,6 @@
 """Standing about and using the hands: at ease, contrapposto, idling,
 reaching up, forward and down, picking up, arms raised or crossed, hands on
-the hips, pointing, carrying."""
+the hips, pointing, carrying, on the phone, leaning, bent over."""
 
 import numpy as np
 
@@ -8,7 +8,7 @@ from ..gait import aim_leg, out_for, walk_with_arms
 from ..numerics import sin
 from ..pose import Pose
 from ..sampling import Draw, free_arm, stand_legs
-from ..skeleton import SIDES, SIGN, STANDING_ANKLE_Y
+from ..skeleton import NAME, SIDES, SIGN, STANDING_ANKLE_Y
 
 
 def stand(rng, n):
@@ -291,4 +291,99 @@ def carry_shoulder(rng, n):
     P.arm("l", e=u(90, 120), p=u(-20, 10), elbow=u(60, 100), where=k == 2)   # IK start
     P.arm_to("l", (u(-0.15, -0.05), u(0.04, 0.12), u(0.08, 0.16)), (1.0, -0.3, 0.3), anchor="right_shoulder",
              where=k == 2)
+    return P.build(rng)
+
+
+def phone(rng, n):
+    """On the phone, standing or strolling: talking (the hand at the ear), texting or reading (the
+    phone at the chest, the head and chest bent over it), a selfie (the arm out in front and up),
+    or taking a photo (both hands up before the face, elbows out)."""
+    u, P = Draw(rng, n), Pose(n, rng)
+    v = u.pick(2, 2, 2, 1)          # talking / texting / selfie / taking a photo
+    P["pitch"], P["roll"] = u(-3, 5), u(-4, 4)
+    P["spine_flex"] = np.choose(v, [u(-5, 8), u(10, 28), u(-12, 5), u(-5, 8)])
+    P["spine_side"], P["spine_twist"] = u(-6, 6), u(-12, 12)
+    walking = u.chance(0.3)
+    stand_legs(P, u, where=~walking, width=(1, 10))
+    walk_with_arms(P, u, u(0, 1), u(0.6, 1.3), where=walking)
+    one = u.chance(0.5)             # texting with one hand, the other arm free
+    for s in SIDES:
+        sg = SIGN[s]
+        mine = (s == "r") | (((v == 1) & ~one) | (v == 3))
+        free_arm(P, s, u, where=~mine & ~walking)
+        P.arm(s, e=u(20, 50), p=u(20, 60), elbow=u(80, 120), where=mine & (v != 2))       # IK start
+        P.arm_to(s, (sg * u(0.03, 0.1), -u(0.2, 0.32), u(0.22, 0.34)), (sg * 0.5, -1.0, 0.0),
+                 where=mine & (v == 1))
+        P.arm_to(s, (sg * u(0.03, 0.1), u(0.1, 0.22), u(0.2, 0.34)), (sg, -0.5, -0.2), where=mine & (v == 3))
+    # talking: the right hand at the ear, the elbow down and out
+    P.arm_to("r", (-u(0.05, 0.1), u(0.18, 0.26), u(-0.02, 0.08)), (-1.0, -0.8, 0.2), where=v == 0)
+    # a selfie: the right arm reaching up and forward, nearly straight
+    P.arm("r", e=u(95, 150), p=u(-15, 45), r=u(-20, 40), elbow=u(0, 35), where=v == 2)
+    return P.build(rng)
+
+
+def lean(rng, n):
+    """Leaning: the back against a wall (the feet a step out from it, the ankles crossed or one
+    foot flat on the wall behind), a shoulder against a wall, or forward on the forearms on a
+    railing or a counter."""
+    u, P = Draw(rng, n), Pose(n, rng)
+    v = u.pick(2, 2, 2)             # back to the wall / right shoulder to the wall / on the forearms
+    P["pitch"] = np.choose(v, [-u(4, 14), u(-3, 4), u(20, 50)])
+    P["roll"] = np.where(v == 1, u(5, 16), u(-3, 3))     # (+: the body tilts toward its right)
+    P["spine_flex"] = np.choose(v, [u(-3, 12), u(-5, 8), u(5, 25)])
+    P["spine_side"] = np.where(v == 1, -0.5 * P["roll"] + u(-4, 4), u(-5, 5))
+    P["spine_twist"] = u(-12, 12)
+    cross = u.chance(0.4)           # the left ankle crossed over the right
+    wall_foot = (v == 0) & ~cross & u.chance(0.4)
+    out = np.choose(v, [u(5, 15), u(-3, 5), u(-8, 3)])   # the legs' angle forward of the vertical
+    shift = np.where(v == 1, u(3, 10), 0.0)              # the feet out from the wall beside
+    for s in SIDES:
+        sg = SIGN[s]
+        P.leg(s, flex=P["pitch"] + out + u(-3, 3), abd=u(1, 7) - sg * P["roll"] + sg * shift, rot=u(-10, 15),
+              knee=u(0, 12))
+    P.leg("l", flex=P["pitch"] + out + u(0, 8), abd=-u(4, 12) - P["roll"] + shift, rot=u(-15, 5), knee=u(0, 15),
+          where=cross)
+    P.leg("r", flex=P["pitch"] + u(20, 45), abd=u(0, 12), rot=u(-10, 20), knee=u(70, 110), where=wall_foot)
+    k = u.pick(2, 2, 1, 1)          # arms at rest / folded / in the pockets / behind the back (or on the rail)
+    for s in SIDES:
+        sg = SIGN[s]
+        free_arm(P, s, u, where=(k == 0) & (v != 2))
+        P.arm(s, e=u(20, 40), p=u(20, 60), elbow=u(60, 100), where=(k > 0) | (v == 2))           # IK start
+        P.arm_to(s, (-sg * u(0.06, 0.13), -u(0.24, 0.32), u(0.13, 0.2)), (sg, -0.8, -0.1),
+                 where=(k == 1) & (v != 2))
+        P.arm_to(s, (sg * u(0.15, 0.19), u(-0.06, 0.0), u(0.03, 0.08)), (sg, 0.0, -0.4),
+                 anchor="pelvis", frame="pelvis", where=(k == 2) & (v != 2))
+        P.arm_to(s, (sg * u(0.01, 0.05), u(-0.02, 0.1), -u(0.14, 0.17)), (sg, 0.0, -0.8),
+                 anchor="pelvis", frame="pelvis", where=(k == 3) & (v != 2))
+        # on a railing at waist to chest height: the forearms along it, the hands ahead
+        P.arm_to(s, (sg * u(0.0, 0.15), u(0.08, 0.3), u(0.35, 0.55)), (sg * 0.6, -1.0, 0.0),
+                 anchor="pelvis", frame="heading", pole_frame="heading", where=v == 2)
+    # against a wall on the right: the right hand up on it, or the arms folded
+    P.arm("r", e=u(90, 140), p=u(60, 110), r=u(-20, 20), elbow=u(60, 120), where=(v == 1) & (k == 0))
+    return P.build(rng)
+
+
+def bend_over(rng, n):
+    """Bent over: hands on the knees (catching one's breath, a fielder watching the ball), touching
+    the toes, or bowing."""
+    u, P = Draw(rng, n), Pose(n, rng)
+    v = u.pick(3, 2, 2)             # hands on the knees / touching the toes / a bow
+    P["pitch"] = np.choose(v, [u(25, 55), u(60, 88), u(15, 45)])
+    P["spine_flex"] = np.choose(v, [u(10, 30), u(20, 40), u(0, 15)])
+    P["roll"], P["spine_side"], P["spine_twist"] = u(-4, 4), u(-6, 6), u(-10, 10)
+    knee = np.choose(v, [u(15, 50), u(0, 12), u(0, 8)])
+    for s in SIDES:
+        sg = SIGN[s]
+        # the legs a little forward of the vertical as the knees bend (the hips go back)
+        P.leg(s, flex=P["pitch"] + 0.4 * knee + u(-4, 6), abd=u(2, 12) - sg * P["roll"], rot=u(-10, 15), knee=knee)
+        P.arm(s, e=u(40, 80), p=u(0, 40), elbow=u(10, 40))                          # IK start
+        P.arm_to(s, (-sg * u(0.0, 0.06), u(0.02, 0.1), u(-0.02, 0.06)), (sg, 0.0, -0.5),
+                 anchor=f"{NAME[s]}_knee", frame="world", where=v == 0)
+        P.arm_to(s, (sg * u(-0.05, 0.08), u(0.03, 0.25), u(0.0, 0.15)), (sg * 0.5, 0.0, -1.0),
+                 anchor=f"{NAME[s]}_ankle", frame="heading", where=v == 1)
+    b = u.pick(2, 1)                # a bow: the arms at the sides, or the right hand at the chest
+    for s in SIDES:
+        P.arm(s, e=u(5, 25), p=u(40, 110), r=u(0, 30), elbow=u(0, 25), where=v == 2)
+    P.arm("r", e=u(20, 40), p=u(0, 30), elbow=u(100, 130), where=(v == 2) & (b == 1))
+    P.arm_to("r", (u(-0.05, 0.05), -u(0.12, 0.22), u(0.12, 0.18)), (-1.0, -0.6, 0.0), where=(v == 2) & (b == 1))
     return P.build(rng)

@@ -245,7 +245,7 @@ def test_every_family_function_is_in_the_table():
         defined.update({name: fn for name, fn in vars(module).items()
                         if inspect.isfunction(fn) and fn.__module__ == module.__name__ and not name.startswith("_")})
     table = {name: fn for name, fn, _ in families.FAMILY_TABLE}
-    assert len(table) == len(families.FAMILY_TABLE) == len(S.FAMILIES) == 56
+    assert len(table) == len(families.FAMILY_TABLE) == len(S.FAMILIES) == 57
     assert table == defined
 
 
@@ -570,8 +570,8 @@ def test_reaching_down(postures):
     hand = np.minimum(y(j, "left_wrist"), y(j, "right_wrist"))
     floor = np.minimum(y(j, "left_ankle"), y(j, "right_ankle"))
     assert np.all(hand < -0.1)                                # below the pelvis ...
-    above = hand - floor                                      # ... and near the floor
-    assert np.all(above < 0.55) and np.median(above) < 0.3
+    above = hand - floor                                      # ... and near the floor (short arms, long legs: higher)
+    assert np.all(above < 0.6) and np.median(above) < 0.3
 
 
 def test_arms_crossed(postures):
@@ -595,9 +595,11 @@ def test_hands_on_hips(postures):
 
 def test_pointing(postures):
     j = fam(postures, "point")
-    reach = np.maximum(np.linalg.norm(j[:, J["left_wrist"]] - j[:, J["left_shoulder"]], axis=-1),
-                       np.linalg.norm(j[:, J["right_wrist"]] - j[:, J["right_shoulder"]], axis=-1))
-    assert np.all(reach > 0.5)                            # one arm out straight
+    lengths = np.linalg.norm(segment_vectors(j), axis=-1)
+    reach = [np.linalg.norm(j[:, J[f"{s}_wrist"]] - j[:, J[f"{s}_shoulder"]], axis=-1)
+             / (lengths[:, SEGMENT_NAMES.index(f"{s}_upper_arm")] + lengths[:, SEGMENT_NAMES.index(f"{s}_lower_arm")])
+             for s in ("left", "right")]
+    assert np.all(np.maximum(*reach) > 0.9)               # one arm out straight
 
 
 def test_carrying(postures):

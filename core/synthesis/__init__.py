@@ -38,7 +38,7 @@ The modules, from the bottom up:
     pose         Pose: a batch of joint angles and hand/foot targets
     sampling     random draws and the building blocks every family uses
     gait         walking, running and side-stepping cycles; stair curves
-    families     the 56 families, by kind, and their weights
+    families     the 57 families, by kind, and their weights
     library      acceptance, normalising, mirroring: synthesize()
 
 Conventions (core/body.py): Y up, the body faces +Z with its left toward +X.

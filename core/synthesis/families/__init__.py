@@ -1,4 +1,4 @@
-"""The 56 posture families, grouped by kind.
+"""The 57 posture families, grouped by kind.
 
 Each family is a function (rng, n) -> n postures (n, 14, 3), in any facing,
 that draws joint angles around a few key poses or along a whole motion. Sided
@@ -6,7 +6,8 @@ poses are drawn one way round (usually right-handed / right leg working);
 synthesize() adds the mirror image of every posture.
 """
 
-from .dance import arabesque, attitude, ballet_position, dance, developpe, passe, plie, port_de_bras
+from .dance import (arabesque, attitude, ballet_position, ballet_step, dance, developpe, passe, plie,
+                    port_de_bras)
 from .locomotion import climb, run, side_step, stairs, turn, walk, walk_back, walk_turn
 from .sitting_lying import crouch, kneel_both, kneel_one, lie_prone, lie_side, lie_supine, sit_chair, sit_floor
 from .sport import dribble, guard, jump_air, jump_land, jump_takeoff, kick, punch, shoot, throw
@@ -74,5 +75,6 @@ FAMILY_TABLE = (
     ("bend_over", bend_over, 0.7),
     ("developpe", developpe, 0.6),
     ("port_de_bras", port_de_bras, 0.6),
+    ("ballet_step", ballet_step, 0.8),
 )
 FAMILIES = tuple(name for name, _, _ in FAMILY_TABLE)

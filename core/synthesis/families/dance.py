@@ -1,5 +1,5 @@
 """Dance: social and club dance, and ballet (the five positions, plié,
-arabesque, attitude, passé, développé, port de bras)."""
+arabesque, attitude, passé, développé, port de bras, the travelling steps)."""
 
 import numpy as np
 
@@ -90,11 +90,13 @@ def ballet_position(rng, n):
 def plie(rng, n):
     """Demi and grand plié in first, second, fourth and fifth: knees open over turned-out toes."""
     u, P = Draw(rng, n), Pose(n, rng)
-    P["pitch"], P["roll"] = u(-3, 3), u(-2, 2)
-    P["spine_flex"], P["spine_side"], P["spine_twist"] = u(-5, 3), u(-3, 3), u(-6, 6)
-    position = np.choose(u.pick(2, 3, 1, 2), [1, 2, 4, 5])
+    P["pitch"], P["roll"] = u(-4, 5), u(-3, 3)
+    position = np.choose(u.pick(2, 3, 2, 2), [1, 2, 4, 5])
+    # in fourth, the preparation of a pirouette: the chest turned over the front foot
+    P["spine_flex"], P["spine_side"] = u(-6, 4), u(-4, 4)
+    P["spine_twist"] = np.where(position == 4, u(-25, 25), u(-8, 8))
     grand = u.chance(0.35) & (position == 2)
-    knee = np.where(grand, u(85, 115), u(30, 70))
+    knee = np.where(grand, u(85, 115), u(20, 70))
     _ballet_feet(P, u, position, knee, u(45, 70))
     arm = u.pick(1, 2, 2, 1, 1)
     _port_de_bras(P, "l", u, arm)
@@ -117,7 +119,7 @@ def arabesque(rng, n):
     sideways = u.chance(0.3)                   # the leg out behind to the side, the hips opening
     P["roll"] = np.where(sideways, -u(3, 12), u(-5, 3))
     P["spine_side"], P["spine_twist"] = np.where(sideways, u(0, 12), u(-5, 5)), u(-15, 15)
-    fondu = u.chance(0.25)                     # the standing knee bent (arabesque fondue)
+    fondu = u.chance(0.35)                     # the standing knee bent (arabesque fondue)
     P.leg("l", flex=P["pitch"] + u(-3, 3), abd=u(0, 5) - P["roll"], rot=-u(20, 45),
           knee=np.where(fondu, u(15, 35), u(0, 6)))
     P.leg("r", flex=P["pitch"] - leg, abd=np.where(sideways, u(20, 45), u(0, 10)), rot=-u(20, 45), knee=u(0, 8))
@@ -214,4 +216,28 @@ def port_de_bras(rng, n):
     fifth_or = np.where(up, 3, np.where(v == 2, 0, 2))    # fifth, else second (bras bas bending forward)
     _port_de_bras(P, "l", u, np.where(v == 1, np.where(up, 0, 4), fifth_or))
     _port_de_bras(P, "r", u, np.where(v == 1, 3, fifth_or))
+    return P.build(rng)
+
+
+def ballet_step(rng, n):
+    """Ballet's travelling steps and small jumps: a jeté or a sissonne in the air (the legs apart in
+    front and behind, or to the sides), a glissade, chassé or pas de bourrée on the floor; the knees
+    soft to well bent, the legs turned out, the arms mostly in second."""
+    u, P = Draw(rng, n), Pose(n, rng)
+    v = u.pick(2, 1, 2)                       # jeté (front/back) / to the side / on the floor
+    P["pitch"] = np.where(v == 0, u(-5, 15), u(-5, 8))
+    P["roll"], P["spine_side"], P["spine_twist"] = u(-6, 6), u(-8, 8), u(-20, 20)
+    P["spine_flex"] = u(-12, 8)
+    front, back = u(15, 80), u(5, 40)
+    P.leg("r", flex=P["pitch"] + front, abd=u(0, 15), rot=-u(15, 45), knee=u(0, 60), where=v == 0)
+    P.leg("l", flex=P["pitch"] - back, abd=u(0, 15), rot=-u(15, 45), knee=u(5, 70), where=v == 0)
+    for s in SIDES:
+        sg = SIGN[s]
+        P.leg(s, flex=P["pitch"] + u(-10, 15), abd=u(20, 50) - sg * P["roll"], rot=-u(15, 45), knee=u(0, 50),
+              where=v == 1)
+        P.leg(s, flex=P["pitch"] + u(-15, 30), abd=u(2, 25) - sg * P["roll"], rot=-u(15, 45), knee=u(10, 55),
+              where=v == 2)
+    arm = u.pick(4, 1, 1, 1)                  # second / first / demi-seconde / one in fifth
+    _port_de_bras(P, "l", u, np.choose(arm, [2, 1, 4, 2]))
+    _port_de_bras(P, "r", u, np.choose(arm, [2, 1, 4, 3]))
     return P.build(rng)

@@ -689,7 +689,7 @@ def test_developpe(postures):
     j = fam(postures, "developpe")
     raised = np.maximum(y(j, "left_ankle"), y(j, "right_ankle"))
     stance = np.minimum(y(j, "left_ankle"), y(j, "right_ankle"))
-    assert np.all(stance < -0.75) and np.all(raised > stance + 0.15) and np.median(raised) > -0.3
+    assert np.all(stance < -0.75) and np.all(raised > stance + 0.1) and np.median(raised) > -0.3
     ankles = j[:, [J["left_ankle"], J["right_ankle"]]]
     high = ankles[np.arange(len(j)), np.argmax(ankles[:, :, 1], axis=1)]
     assert np.mean(np.abs(high[:, 0]) > np.abs(high[:, 2])) > 0.35    # to the side (à la seconde)

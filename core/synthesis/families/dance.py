@@ -3,7 +3,7 @@ arabesque, attitude, passé, développé, port de bras, the travelling steps).""
 
 import numpy as np
 
-from ..numerics import cos, sin
+from ..numerics import arcsin, arctan2, cos, sin
 from ..pose import Pose
 from ..sampling import Draw
 from ..skeleton import SIDES, SIGN
@@ -173,23 +173,26 @@ def passe(rng, n):
 
 
 def developpe(rng, n):
-    """The right leg extended, the knee straight: devant (in front) or à la seconde (to the side),
-    from 45 degrees to above the hip (a développé, a grand battement, a sideways arabesque), on a
-    straight or bent standing leg; the torso leans away from a high leg."""
+    """The right leg extended, the knee straight or nearly: anywhere from devant (in front) round to
+    à la seconde (to the side) and a little behind it, from 40 degrees to above the hip (a
+    développé, a grand battement, a rond de jambe en l'air), on a straight or bent standing leg; the
+    torso leans away from a high leg."""
     u, P = Draw(rng, n), Pose(n, rng)
-    side = u.chance(0.55)
-    height = u(45, 110)                       # the working leg's angle from hanging
-    high = np.maximum(height - 70.0, 0.0)
-    P["pitch"] = np.where(side, u(-4, 6), -u(0, 8) - 0.2 * high)
-    P["roll"] = np.where(side, -(u(2, 8) + 0.2 * high), u(-3, 3))       # the working hip rides up
-    P["spine_flex"] = np.where(side, u(-6, 6), u(-10, 4))
-    P["spine_side"] = np.where(side, u(3, 12) + 0.3 * high, u(-4, 4))    # the chest away from the leg
-    P["spine_twist"] = u(-10, 10)
-    fondu = u.chance(0.25)
+    az = np.radians(u(0, 100))                # the leg's way round: 0 in front, 90 to the side
+    h = np.radians(u(40, 120))                # its angle from hanging
+    high = np.maximum(np.degrees(h) - 70.0, 0.0)
+    side, ahead = sin(az), cos(az)
+    P["pitch"] = u(-4, 5) - 0.2 * high * np.maximum(ahead, 0.0)
+    P["roll"] = -(u(0, 6) + 0.2 * high) * side                        # the working hip rides up
+    P["spine_flex"] = u(-8, 5)
+    P["spine_side"] = (u(0, 10) + 0.3 * high) * side + u(-4, 4)        # the chest away from the leg
+    P["spine_twist"] = u(-12, 12)
+    fondu = u.chance(0.3)
     P.leg("l", flex=P["pitch"] + u(-3, 3), abd=u(0, 5) - P["roll"], rot=-u(20, 45),
-          knee=np.where(fondu, u(15, 35), u(0, 6)))
-    P.leg("r", flex=P["pitch"] + height, abd=u(0, 15), rot=-u(15, 45), knee=u(0, 10), where=~side)
-    P.leg("r", flex=P["pitch"] + u(0, 25), abd=height + P["roll"], rot=-u(20, 50), knee=u(0, 10), where=side)
+          knee=np.where(fondu, u(15, 40), u(0, 6)))
+    flex = np.degrees(arctan2(sin(h) * ahead, cos(h)))
+    abd = np.degrees(arcsin(np.clip(sin(h) * side, -1.0, 1.0)))
+    P.leg("r", flex=P["pitch"] + flex, abd=abd + P["roll"], rot=-u(15, 50), knee=u(0, 15))
     arm = u.pick(3, 1, 1)                     # both in second / the working side's in fifth / in first
     _port_de_bras(P, "l", u, np.choose(arm, [2, 2, 1]))
     _port_de_bras(P, "r", u, np.choose(arm, [2, 3, 1]))

@@ -32,7 +32,13 @@ def postures(lib):
 
 
 def fam(postures, name):
-    return postures.joints[postures.family == name]
+    """A family's postures, each scaled to the mean body's leg length: every posture has its own
+    proportions, and the thresholds in metres below are the mean body's."""
+    j = postures.joints[postures.family == name]
+    lengths = np.linalg.norm(segment_vectors(j), axis=-1)
+    legs = [SEGMENT_NAMES.index(n) for n in ("left_upper_leg", "left_lower_leg")]
+    mean = S.SEGMENT_LENGTHS["left_upper_leg"] + S.SEGMENT_LENGTHS["left_lower_leg"]
+    return j * (mean / lengths[:, legs].sum(axis=1))[:, None, None]
 
 
 def angle(a, b):
@@ -78,7 +84,7 @@ def corr(a, b):
 def test_fast_and_big_enough(lib):
     postures, seconds = lib
     assert seconds < 10.0
-    assert 40000 >= len(postures) == 28000 >= 20000
+    assert 50000 >= len(postures) == 30000 >= 20000
 
 
 def test_shapes_and_types(postures):
@@ -104,10 +110,61 @@ def test_facing_normalised(postures):
     assert S.horizontal_left(j).min() >= S.MIN_LEFT
 
 
-def test_one_skeleton(postures):
+def _widths(j):
+    return (np.linalg.norm(j[:, J["left_shoulder"]] - j[:, J["right_shoulder"]], axis=-1),
+            np.linalg.norm(j[:, J["left_hip"]] - j[:, J["right_hip"]], axis=-1))
+
+
+def test_proportions_vary_within_the_stated_spread(postures):
+    """Every posture has its own body: each segment's length over the mean body's is a factor
+    within PROPORTION_TRUNCATE SDs of 1, spread by about the stated SD (no one body baked in)."""
     lengths = np.linalg.norm(segment_vectors(postures.joints), axis=-1)
-    expected = np.array([S.SEGMENT_LENGTHS[name] for name in SEGMENT_NAMES])
-    np.testing.assert_allclose(lengths, np.broadcast_to(expected, lengths.shape), atol=1e-9)
+    mean = np.array([S.SEGMENT_LENGTHS[name] for name in SEGMENT_NAMES])
+    factor = lengths / mean
+    key = {"torso": "torso", "upper_arm": "upper_arm", "lower_arm": "forearm", "upper_leg": "thigh",
+           "lower_leg": "shank"}
+    for i, name in enumerate(SEGMENT_NAMES):
+        sd = S.PROPORTION_SD[key[name.split("_", 1)[-1] if name != "torso" else "torso"]]
+        f = factor[:, i]
+        assert np.all(np.abs(f - 1.0) <= S.PROPORTION_TRUNCATE * sd + 1e-9), name
+        assert 0.85 * sd < f.std() < 1.1 * sd, name
+        assert abs(f.mean() - 1.0) < 0.1 * sd, name
+    # the segments vary independently of one another: not one scale for the whole body
+    assert abs(corr(factor[:, 0], factor[:, 3])) < 0.1
+    # the widths vary too (the shoulders ride up and in with a raised arm: compare arms down)
+    shoulders, hips = _widths(postures.joints)
+    assert hips.std() / hips.mean() > 0.5 * S.PROPORTION_SD["hip_half"]
+    assert abs(hips.mean() / (2 * S.MEAN_BODY["hip_half"]) - 1.0) < 0.01
+    down = np.all(postures.joints[:, [J["left_wrist"], J["right_wrist"]], 1] < -0.1, axis=1)
+    assert shoulders[down].std() / shoulders[down].mean() > 0.5 * S.PROPORTION_SD["shoulder_half"]
+
+
+def test_left_and_right_are_one_persons(postures):
+    lengths = np.linalg.norm(segment_vectors(postures.joints), axis=-1)
+    for seg in ("upper_arm", "lower_arm", "upper_leg", "lower_leg"):
+        left, right = lengths[:, SEGMENT_NAMES.index(f"left_{seg}")], lengths[:, SEGMENT_NAMES.index(f"right_{seg}")]
+        np.testing.assert_allclose(left, right, rtol=1e-9, err_msg=seg)
+    # the hip joints are one pelvis's width from each other, the same on both sides of the root
+    j = postures.joints
+    np.testing.assert_allclose(np.linalg.norm(j[:, J["left_hip"]], axis=-1),
+                               np.linalg.norm(j[:, J["right_hip"]], axis=-1), rtol=1e-9)
+
+
+def test_a_pose_without_a_generator_has_the_mean_body():
+    j = S.Pose(20).build(np.random.default_rng(0))
+    lengths = np.linalg.norm(segment_vectors(j), axis=-1)
+    np.testing.assert_allclose(lengths, np.broadcast_to([S.SEGMENT_LENGTHS[n] for n in SEGMENT_NAMES],
+                                                        lengths.shape), atol=1e-9)
+
+
+def test_bodies_are_drawn_from_the_seed():
+    a = S.draw_bodies(np.random.default_rng(4), 500)
+    b = S.draw_bodies(np.random.default_rng(4), 500)
+    c = S.draw_bodies(np.random.default_rng(5), 500)
+    assert set(a) == set(S.MEAN_BODY)
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k])
+        assert not np.allclose(a[k], c[k])
 
 
 def test_every_family_covered(postures):
@@ -188,7 +245,7 @@ def test_every_family_function_is_in_the_table():
         defined.update({name: fn for name, fn in vars(module).items()
                         if inspect.isfunction(fn) and fn.__module__ == module.__name__ and not name.startswith("_")})
     table = {name: fn for name, fn, _ in families.FAMILY_TABLE}
-    assert len(table) == len(families.FAMILY_TABLE) == len(S.FAMILIES) == 51
+    assert len(table) == len(families.FAMILY_TABLE) == len(S.FAMILIES) == 57
     assert table == defined
 
 
@@ -513,8 +570,8 @@ def test_reaching_down(postures):
     hand = np.minimum(y(j, "left_wrist"), y(j, "right_wrist"))
     floor = np.minimum(y(j, "left_ankle"), y(j, "right_ankle"))
     assert np.all(hand < -0.1)                                # below the pelvis ...
-    above = hand - floor                                      # ... and near the floor
-    assert np.all(above < 0.55) and np.median(above) < 0.3
+    above = hand - floor                                      # ... and near the floor (short arms, long legs: higher)
+    assert np.all(above < 0.6) and np.median(above) < 0.3
 
 
 def test_arms_crossed(postures):
@@ -538,9 +595,11 @@ def test_hands_on_hips(postures):
 
 def test_pointing(postures):
     j = fam(postures, "point")
-    reach = np.maximum(np.linalg.norm(j[:, J["left_wrist"]] - j[:, J["left_shoulder"]], axis=-1),
-                       np.linalg.norm(j[:, J["right_wrist"]] - j[:, J["right_shoulder"]], axis=-1))
-    assert np.all(reach > 0.5)                            # one arm out straight
+    lengths = np.linalg.norm(segment_vectors(j), axis=-1)
+    reach = [np.linalg.norm(j[:, J[f"{s}_wrist"]] - j[:, J[f"{s}_shoulder"]], axis=-1)
+             / (lengths[:, SEGMENT_NAMES.index(f"{s}_upper_arm")] + lengths[:, SEGMENT_NAMES.index(f"{s}_lower_arm")])
+             for s in ("left", "right")]
+    assert np.all(np.maximum(*reach) > 0.9)               # one arm out straight
 
 
 def test_carrying(postures):
@@ -554,10 +613,15 @@ def test_carrying(postures):
 
 def test_arabesque(postures):
     j = fam(postures, "arabesque")
-    back = np.minimum(j[:, J["left_ankle"], 2], j[:, J["right_ankle"], 2])
-    raised = np.maximum(y(j, "left_ankle"), y(j, "right_ankle"))
-    stance = np.minimum(y(j, "left_ankle"), y(j, "right_ankle"))
-    assert np.all(back < -0.4) and np.all(raised > -0.65) and np.all(stance < -0.8)
+    ankles = j[:, [J["left_ankle"], J["right_ankle"]]]
+    high = np.argmax(ankles[:, :, 1], axis=1)
+    foot = ankles[np.arange(len(j)), high]
+    stance = ankles[np.arange(len(j)), 1 - high]
+    # the working foot behind (or behind to the side, in a sideways arabesque), well off the floor
+    assert np.all(foot[:, 2] < -0.2) and np.all(np.hypot(foot[:, 0], foot[:, 2]) > 0.4)
+    assert np.median(foot[:, 2]) < -0.5
+    assert np.all(foot[:, 1] > stance[:, 1] + 0.1) and np.median(foot[:, 1]) > -0.5
+    assert np.all(stance[:, 1] < -0.8)
 
 
 def test_passe_and_tree_foot_at_the_other_leg(postures):
@@ -585,3 +649,56 @@ def test_stances_feet_on_one_floor(postures, name):
 def test_horse_stance_is_wide(postures):
     j = fam(postures, "taichi_horse")
     assert np.all(np.abs(j[:, J["left_ankle"], 0] - j[:, J["right_ankle"], 0]) > 0.45)
+
+
+# ---------------------------------------------------------------- the everyday postures of photos
+
+
+def test_on_the_phone(postures):
+    j = fam(postures, "phone")
+    assert np.all((lowest_ankle(j) > -0.97) & (lowest_ankle(j) < -0.75))
+    top = np.maximum(y(j, "left_wrist"), y(j, "right_wrist")) - y(j, "neck")
+    assert 0.3 < np.mean(top > 0.05) < 0.8                  # at the ear, a selfie, a photo
+    reach = np.linalg.norm(j[:, J["right_wrist"]] - j[:, J["right_shoulder"]], axis=-1)
+    assert np.mean(reach > 0.45) > 0.15                     # the selfie arm out straight
+    assert np.all(tilt(j) < 45)
+
+
+def test_leaning(postures):
+    j = fam(postures, "lean")
+    assert np.all((lowest_ankle(j) > -0.97) & (lowest_ankle(j) < -0.75))
+    back = j[:, J["neck"], 2] < -0.05                       # against a wall behind
+    forward = tilt(j) > 25                                  # on the forearms on a railing
+    assert np.mean(back) > 0.15 and np.mean(forward) > 0.15
+    wrists = j[forward][:, [J["left_wrist"], J["right_wrist"]]]
+    assert np.median(wrists[:, :, 2]) > 0.3 and np.median(wrists[:, :, 1]) > -0.1   # ahead, at waist height up
+    side = np.abs(j[:, J["neck"], 0]) > 0.06                # a shoulder against a wall beside
+    assert np.mean(side) > 0.1
+
+
+def test_bent_over(postures):
+    j = fam(postures, "bend_over")
+    t = tilt(j)
+    assert np.all(t > 15) and np.median(t) > 40
+    assert np.all((lowest_ankle(j) > -0.97) & (lowest_ankle(j) < -0.7))
+    hands = np.minimum(y(j, "left_wrist"), y(j, "right_wrist"))
+    assert np.mean(hands < -0.3) > 0.4                      # at the knees or the toes
+
+
+def test_developpe(postures):
+    j = fam(postures, "developpe")
+    raised = np.maximum(y(j, "left_ankle"), y(j, "right_ankle"))
+    stance = np.minimum(y(j, "left_ankle"), y(j, "right_ankle"))
+    assert np.all(stance < -0.75) and np.all(raised > stance + 0.1) and np.median(raised) > -0.3
+    ankles = j[:, [J["left_ankle"], J["right_ankle"]]]
+    high = ankles[np.arange(len(j)), np.argmax(ankles[:, :, 1], axis=1)]
+    assert np.mean(np.abs(high[:, 0]) > np.abs(high[:, 2])) > 0.35    # to the side (à la seconde)
+    assert np.mean(high[:, 2] > np.abs(high[:, 0])) > 0.25            # in front (devant)
+
+
+def test_port_de_bras(postures):
+    j = fam(postures, "port_de_bras")
+    assert np.all(lowest_ankle(j) < -0.8)
+    assert np.mean(j[:, J["neck"], 2] < -0.08) > 0.25       # bending back
+    assert np.mean(np.abs(j[:, J["neck"], 0]) > 0.12) > 0.15   # to the side
+    assert np.mean(tilt(j) > 40) > 0.1                      # forward from the hips

@@ -66,6 +66,10 @@ SEGMENT_ALIASES = {
 MIRROR_JOINT = np.array([JOINT_INDEX[n.replace("left_", "@").replace("right_", "left_").replace("@", "right_")]
                          for n in JOINTS])
 
+# A person's height (CONTRACT §5, §7): BVH units are guessed by it, and the protocol's errors are
+# in mm for a person scaled to it.
+PERSON_HEIGHT = 1.7   # metres
+
 # Segment weights W_j of the retrieval score (paper Sec. 3.1): the torso
 # highest, the lower limbs lowest.
 DEFAULT_WEIGHTS = {"torso": 3.0, "upper": 2.0, "lower": 1.0}

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .body import JOINTS
+from .body import JOINTS, PERSON_HEIGHT
 from .errors import BadInput
 
 # The 14 contract joints plus the skull base, in this order wherever an array
@@ -582,7 +582,6 @@ def skeleton_height(rest15) -> float | np.ndarray:
     return float(h) if np.ndim(h) == 0 else h
 
 
-PERSON_HEIGHT = 1.7   # metres, CONTRACT §5
 
 # Common units of BVH files, in metres per unit. "cmu" is the length unit of the
 # CMU ASF skeletons (and of cgspeed's BVH conversion of them): the CMU FAQ

@@ -26,8 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .body import (JOINT_INDEX as J, JOINTS, SEGMENT_INDEX, SEGMENT_NAMES, facing_angle, segment_vectors, view_rotation,
-                   yaw_matrices)
+from .body import (JOINT_INDEX as J, JOINTS, PERSON_HEIGHT, SEGMENT_INDEX, SEGMENT_NAMES, facing_angle,
+                   segment_vectors, view_rotation, yaw_matrices)
 from .errors import BadInput
 from .figure import Figure
 from .io import write_atomic
@@ -35,9 +35,14 @@ from .metrics import (depth_sign_counts, kabsch, length_ratio_error, no_answer, 
                       segment_angle_error_deg)
 from .reconstruct import Options, reconstruct
 
+# The protocol's numbers (CONTRACT §7, step 2-3; Table 3's level feet)
 IMAGE_SIZE = 1000.0
 NOISE_PX = 2.0
-LEVEL_FEET_M = 0.03          # for a person of 1.7 m
+EXTRA_TURN_DEG = 22.5        # the root direction is known to the nearest of eight
+DISTANCE_M = (3.5, 8.0)      # for a person of PERSON_HEIGHT
+HEIGHT_SHARE = (0.5, 0.85)   # of the image height, the person's
+PRINCIPAL_SHIFT = 0.1        # of the image size, in u and in v
+LEVEL_FEET_M = 0.03          # for a person of PERSON_HEIGHT
 LEG_SEGMENTS = ("left_lower_leg", "left_upper_leg", "right_lower_leg", "right_upper_leg")
 
 
@@ -54,10 +59,10 @@ class View:
 
 def draw_view(rng: np.random.Generator, height: float) -> View:
     k = int(rng.integers(1, 9))
-    theta = np.radians((k - 1) * 45.0 + rng.uniform(-22.5, 22.5))
-    distance = rng.uniform(3.5, 8.0) * height / 1.7
-    share = rng.uniform(0.5, 0.85)
-    principal = IMAGE_SIZE / 2 + rng.uniform(-0.1, 0.1, size=2) * IMAGE_SIZE
+    theta = np.radians((k - 1) * 45.0 + rng.uniform(-EXTRA_TURN_DEG, EXTRA_TURN_DEG))
+    distance = rng.uniform(*DISTANCE_M) * height / PERSON_HEIGHT
+    share = rng.uniform(*HEIGHT_SHARE)
+    principal = IMAGE_SIZE / 2 + rng.uniform(-PRINCIPAL_SHIFT, PRINCIPAL_SHIFT, size=2) * IMAGE_SIZE
     return View(k, theta, distance, share, principal, rng.normal(0.0, NOISE_PX, size=(len(JOINTS), 2)))
 
 
@@ -159,7 +164,7 @@ def evaluate(library, clips, seed: int = 0, every: int = 10, feet_on_floor: bool
                 fig.camera = {"focal_px": focal_length(view, clip.height),
                               "principal_point": view.principal.tolist()}
             ankles = truth[[J["left_ankle"], J["right_ankle"]], 1]
-            level = abs(ankles[0] - ankles[1]) * 1.7 / clip.height < LEVEL_FEET_M
+            level = abs(ankles[0] - ankles[1]) * PERSON_HEIGHT / clip.height < LEVEL_FEET_M
             t0 = time.perf_counter()
             try:
                 result = reconstruct(fig, library, feet_on_floor=feet_on_floor, options=options)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .body import segment_vectors
+from .body import PERSON_HEIGHT, segment_vectors
 
 
 def kabsch(source: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -49,9 +49,9 @@ def segment_angle_error_deg(estimate: np.ndarray, truth: np.ndarray) -> float:
 
 
 def pa_mpjpe_mm(estimate: np.ndarray, truth: np.ndarray, height: float) -> float:
-    """Mean per-joint error after similarity alignment, in mm with the person scaled to 1.7 m."""
+    """Mean per-joint error after similarity alignment, in mm with the person scaled to PERSON_HEIGHT."""
     aligned = similarity_align(estimate, truth)
-    return float(np.mean(np.linalg.norm(aligned - truth, axis=1)) * 1.7 / height * 1000.0)
+    return float(np.mean(np.linalg.norm(aligned - truth, axis=1)) * PERSON_HEIGHT / height * 1000.0)
 
 
 def depth_sign_counts(estimate: np.ndarray, truth: np.ndarray) -> tuple[int, int]:

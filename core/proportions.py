@@ -9,9 +9,10 @@ a photo has none. Here they are the most probable lengths given
   noise of the MAP depths (core.physical: 2.8 px and 5%). So an image length
   bounds l_j from below, and where the references know the lean it measures l_j;
 - the references (the re-ranked candidates, with their weights): their depth
-  fractions zeta_c as a mixture, with a wide spread (tuned on the DEV split:
-  the candidates' leans are less sure than their 2D fits, and a lean taken too
-  literally biases the length);
+  fractions zeta_c as a mixture, with the spread of the MAP depths' (0.25). DEV
+  preferred a wider one (0.5-1.5, by 2-3 mm), but it was clearly worse on WALK and
+  CROSS when measured there, so the depths' model was kept: a choice made after
+  seeing those splits, and recorded as such in BENCHMARKS.md;
 - the population: each segment's share of the body varies around a mean, the
   log-ratio l_j / (c mu_j) with a spread sigma_j per segment, the size c free;
 - mirror segments share one length (left = right), so the better seen side

@@ -25,9 +25,10 @@ def split(name: str, root) -> tuple[list[Path], list[Path]]:
         library = [p for s in ("001", "002", "005") for p in _cc(root, f"{s}_*.bvh") if p.stem != "002_01"]
         test = [p for s in ("006", "007") for p in _cc(root, f"{s}_*.bvh")] + [root / "cmu_cgspeed" / "02_01.bvh"]
     elif name == "DEV":
-        # for choosing parameters: never the test clips of WALK or VARIED (subjects 6 and 7, 02_01)
+        # for choosing parameters: never a test clip of WALK or VARIED (subjects 6 and 7, 02_01, and
+        # the walks 003_01 and 005_01)
         library = [p for s in ("001", "002") for p in _cc(root, f"{s}_*.bvh") if p.stem != "002_01"]
-        test = _cc(root, "003_*.bvh") + _cc(root, "005_*.bvh")
+        test = [p for p in _cc(root, "003_*.bvh") + _cc(root, "005_*.bvh") if p.stem not in WALK_TEST_OTHERS]
     elif name == "CROSS":
         # CONTRACT §7.1: a library from one skeleton, a person from another
         library = [p for p in _cc(root, "*.bvh") if p.stem not in CROSS_SAME_TRIALS]

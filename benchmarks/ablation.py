@@ -61,10 +61,10 @@ FEET = [
     ("paper method, paper's feet (fulcrum, IK)", PAPER),
     ("Posture without the assumed camera, paper's feet", replace(Options(), assumed_focal=None, feet_perspective=False,
                                                                  floor="fulcrum")),
-    ("... floor between the ankles", replace(Options(), assumed_focal=None, feet_perspective=False)),
+    ("... the feet in contact to the floor", replace(Options(), assumed_focal=None, feet_perspective=False)),
     ("... + perspective from the feet", replace(Options(), assumed_focal=None)),
     ("Posture, paper's feet (fulcrum, IK)", replace(Options(), feet_perspective=False, floor="fulcrum")),
-    ("Posture, floor between the ankles", replace(Options(), feet_perspective=False)),
+    ("Posture, the feet in contact to the floor", replace(Options(), feet_perspective=False)),
     ("Posture, + perspective from the feet = Posture", Options()),
 ]
 
@@ -96,15 +96,17 @@ def main(argv=None):
     parser.add_argument("mocap")
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     parser.add_argument("--cache")
+    parser.add_argument("--feet-only", action="store_true", help="only the FEET rows")
     args = parser.parse_args(argv)
     names = ("WALK", "VARIED")
     libraries = {n: library_for(n, args.mocap, "split", args.cache) for n in names}
     tests = {n: [load_clip(p) for p in split(n, args.mocap)[1]] for n in names}
-    print(f"seeds {args.seeds}; cells: pivotal nRMSE / reconstructed nRMSE / PA-MPJPE mm / depth-sign "
-          f"accuracy / ms per figure\n\n| change | WALK | VARIED |\n|---|---|---|")
-    run(STEPS, libraries, tests, args.seeds)
-    print("| *tried, not kept:* | | |")
-    run(TRIED, libraries, tests, args.seeds)
+    if not args.feet_only:
+        print(f"seeds {args.seeds}; cells: pivotal nRMSE / reconstructed nRMSE / PA-MPJPE mm / depth-sign "
+              f"accuracy / ms per figure\n\n| change | WALK | VARIED |\n|---|---|---|")
+        run(STEPS, libraries, tests, args.seeds)
+        print("| *tried, not kept:* | | |")
+        run(TRIED, libraries, tests, args.seeds)
     print("\nFEET (level-feet figures of each split; mean leg-segment error without -> with the constraint, "
           "then LLL LUL RLL RUL with it)\n\n| feet-floor variant | WALK | VARIED |\n|---|---|---|")
     run(FEET, libraries, tests, args.seeds, feet=True)

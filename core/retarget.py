@@ -241,3 +241,25 @@ def object_matrix(rotation, scale, anchor_world, anchor_armature) -> np.ndarray:
     m[:3, :3] = np.asarray(rotation, dtype=np.float64) * scale
     m[:3, 3] = np.asarray(anchor_world, dtype=np.float64) - m[:3, :3] @ np.asarray(anchor_armature)
     return m
+
+
+# ------------------------------------------------------------------ placement
+
+def fit_to_markers(joints, markers):
+    """(s, pelvis_px): the scale (pixels per unit) and the pelvis's pixel that put a posed rig's
+    joints on the figure's markers, seen as core sees a person (scaled orthographic, Eq. 1:
+    u = u0 + s x, v = v0 - s y), its rotation fixed; least squares over the visible markers.
+
+    joints: (14, 3) the rig's posed joints in core's camera frame; markers: (14, 2) pixels, NaN
+    where hidden. The rig's proportions need not be the person's: the fit is then the rig's best
+    overlay, not an exact one. The figure's torso is visible (core.figure), so the fit is defined.
+    """
+    joints = np.asarray(joints, dtype=np.float64)
+    markers = np.asarray(markers, dtype=np.float64)
+    seen = ~np.isnan(markers[:, 0])
+    xy = joints[seen, :2] * np.array([1.0, -1.0])         # image axes: v grows downwards
+    uv = markers[seen]
+    dx, du = xy - xy.mean(axis=0), uv - uv.mean(axis=0)
+    s = float(np.sum(dx * du) / np.sum(dx * dx))
+    offset = uv.mean(axis=0) - s * xy.mean(axis=0)
+    return s, offset + s * joints[J["pelvis"], :2] * np.array([1.0, -1.0])

@@ -83,9 +83,10 @@ def apply_pose(ob, mapping, target_arm, share='RIGID', view_layer=None):
     return posed
 
 
-def place_armature(ob, plane, result, rest, pelvis_pose):
-    """Put the armature before the reference camera so its joints fall on the markers; returns its scale."""
-    matrix, scale = plane.armature_placement(result.scale, result.pelvis_px, rest, pelvis_pose,
+def place_armature(ob, plane, px_scale, pelvis_px, rest, pelvis_pose):
+    """Put the armature before the reference camera, px_scale pixels per armature unit, its pelvis on
+    pelvis_px (core.retarget.fit_to_markers); returns its scale."""
+    matrix, scale = plane.armature_placement(px_scale, pelvis_px, rest, pelvis_pose,
                                              sum(ob.matrix_world.to_scale()) / 3.0)
     ob.matrix_world = Matrix(matrix.tolist())
     return scale

@@ -3,7 +3,8 @@
 Scene.posture          the reference photo, its camera, the root direction, the library source,
                        and (.result) the scene's last reconstruction: saved and undone with it
 Object.posture         per object: what a Posture helper object is (marker, image, IK helper)
-                       and, on armatures, the bone mapping and how the torso is shared
+                       and, on armatures, the bone mapping, how the torso is shared and whether
+                       the rig has the person's proportions
 WindowManager.posture  session state, of no file: the library in memory (it survives File > Open
                        with Load UI off, as that library does)
 """
@@ -76,6 +77,11 @@ class POSTURE_PG_reference(bpy.types.PropertyGroup):
     posture: IntProperty(name="Posture")
 
 
+class POSTURE_PG_residual(bpy.types.PropertyGroup):
+    # `name` holds the joint name
+    px: FloatProperty(name="Distance (px)", description="How far the posed joint lies from its marker")
+
+
 class POSTURE_PG_result(bpy.types.PropertyGroup):
     """The scene's last reconstruction: the armature it posed, what core needs to solve it again
     (core.reconstruct.Solve: the fits, weights and scale follow from these and the markers), and
@@ -93,6 +99,11 @@ class POSTURE_PG_result(bpy.types.PropertyGroup):
     depth_signs: CollectionProperty(type=POSTURE_PG_depth_sign)  # of the pose shown
     info: StringProperty(name="Result")
     core_ms: FloatProperty(name="Core Time (ms)", description="Retrieval and reconstruction, last solve")
+    # the posed rig against the markers (its proportions may not be the person's)
+    residuals: CollectionProperty(type=POSTURE_PG_residual)    # the visible joints
+    residual_mean_px: FloatProperty(name="Mean Distance (px)")
+    residual_worst_px: FloatProperty(name="Worst Distance (px)")
+    residual_worst_joint: StringProperty(name="Worst Joint")
 
 
 class POSTURE_PG_object(bpy.types.PropertyGroup):
@@ -116,6 +127,12 @@ class POSTURE_PG_object(bpy.types.PropertyGroup):
                ('EVEN', "Even", "The rotation is spread evenly over the chain's bones, then the first bone "
                                 "corrects the chain so it ends on the reconstructed torso direction")],
         default='RIGID')
+    rig_is_person: BoolProperty(
+        name="Rig Is the Person",
+        description="This rig has the person's proportions (a scanned actor's rig): its bone lengths are "
+                    "given to the reconstruction as the person's. Off: the person's proportions are "
+                    "estimated from the markers and the rig only takes the directions",
+        default=False)
 
 
 class POSTURE_PG_scene(bpy.types.PropertyGroup):
@@ -167,7 +184,8 @@ class POSTURE_PG_window(bpy.types.PropertyGroup):
 
 
 classes = (POSTURE_PG_path, POSTURE_PG_segment_bones, POSTURE_PG_candidate, POSTURE_PG_depth_sign,
-           POSTURE_PG_reference, POSTURE_PG_result, POSTURE_PG_object, POSTURE_PG_scene, POSTURE_PG_window)
+           POSTURE_PG_reference, POSTURE_PG_residual, POSTURE_PG_result, POSTURE_PG_object, POSTURE_PG_scene,
+           POSTURE_PG_window)
 
 
 def register_properties():

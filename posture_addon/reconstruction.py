@@ -5,6 +5,13 @@ that fails leaves the scene as it was; write() cannot fail on gathered input.
 The last reconstruction lives on the scene (Scene.posture.result): a depth flip
 or another candidate re-solves it there (core.reconstruct.resolve), so nothing
 carries over to another file.
+
+The figure is the person's, not the rig's: it carries no segment_lengths (core
+estimates the person's proportions, core.proportions) unless the armature says the
+rig is the person (Object.posture.rig_is_person, a scanned actor's rig). The rig
+takes the directions only; its object's scale and pelvis are then fitted to the
+markers (core.retarget.fit_to_markers), and each joint's distance from its marker
+is kept with the result.
 """
 
 from __future__ import annotations
@@ -13,12 +20,12 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..core.body import SEGMENT_NAMES
+from ..core.body import JOINT_INDEX, JOINTS, SEGMENT_NAMES
 from ..core.errors import BadInput
 from ..core.reconstruct import Options, Solve, reconstruct, resolve
 from . import library as library_mod
-from ..core.retarget import camera_to_armature
-from .pose import apply_pose, place_armature
+from ..core.retarget import armature_to_camera, camera_to_armature, fit_to_markers
+from .pose import apply_pose, place_armature, posed_joints
 from .rigs import Mapping, resolve_mapping, rest_joints, rest_segment_lengths
 from .scene import ImagePlane, figure_from_scene, image_plane
 
@@ -32,7 +39,6 @@ class Plan:
     armature: object
     mapping: Mapping
     rest: np.ndarray
-    lengths: dict
     figure: object
     plane: ImagePlane
     library: object
@@ -62,28 +68,36 @@ def target_armature(context):
     raise BadInput("Armature", "several armatures: choose one in the panel or make it active")
 
 
+def person_lengths(ob, mapping):
+    """The person's segment lengths as the figure gives them to core: the rig's own where the rig is
+    the person, else None (core estimates them)."""
+    return rest_segment_lengths(ob, mapping) if ob.posture.rig_is_person else None
+
+
 def gather(context, armature=None) -> Plan:
     scene = context.scene
     ob = armature or target_armature(context)
     mapping = resolve_mapping(ob)
     rest = rest_joints(ob, mapping)
-    lengths = rest_segment_lengths(ob, mapping)
     plane = image_plane(scene)
-    figure = figure_from_scene(scene, lengths, plane)
+    figure = figure_from_scene(scene, person_lengths(ob, mapping), plane)
     lib, label = library_mod.build(scene, context.window_manager)
-    return Plan(ob, mapping, rest, lengths, figure, plane, lib, label)
+    return Plan(ob, mapping, rest, figure, plane, lib, label)
 
 
-def write(context, plan: Plan, result):
+def write(context, plan: Plan, result) -> np.ndarray:
+    """Pose the rig with the result's directions, fit its placement to the markers; returns each
+    joint's distance from its marker in px (NaN where hidden)."""
     ob = plan.armature
     to_arm = camera_to_armature(plan.rest)
     target = np.asarray(result.joints3d) @ to_arm.T
     apply_pose(ob, plan.mapping, target, ob.posture.torso_share, context.view_layer)
-    bone, end = plan.mapping.joints["pelvis"]
-    pb = ob.pose.bones[bone]
-    pelvis = np.array(pb.head if end == "head" else pb.tail)
-    place_armature(ob, plan.plane, result, plan.rest, pelvis)
+    posed = posed_joints(ob, plan.mapping, world=False)
+    scale, pelvis_px = fit_to_markers(posed @ armature_to_camera(plan.rest).T, plan.figure.points)
+    place_armature(ob, plan.plane, scale, pelvis_px, plan.rest, posed[JOINT_INDEX["pelvis"]])
     context.view_layer.update()
+    pixels = np.array([plan.plane.world_to_pixels(p) for p in posed_joints(ob, plan.mapping)])
+    return np.linalg.norm(pixels - plan.figure.points, axis=1)
 
 
 def _signs(collection, signs: dict):
@@ -93,10 +107,23 @@ def _signs(collection, signs: dict):
         d.name, d.sign = name, int(sign)
 
 
-def remember(context, plan: Plan, result, new_list: bool):
+def _residuals(last, residuals):
+    last.residuals.clear()
+    for name, px in zip(JOINTS, residuals):
+        if not np.isnan(px):
+            r = last.residuals.add()
+            r.name, r.px = name, float(px)
+    seen = residuals[~np.isnan(residuals)]
+    worst = int(np.nanargmax(residuals))
+    last.residual_mean_px, last.residual_worst_px = float(seen.mean()), float(residuals[worst])
+    last.residual_worst_joint = JOINTS[worst]
+
+
+def remember(context, plan: Plan, result, residuals, new_list: bool):
     """Keep the result on the scene. new_list: list its candidates (Reconstruct); else keep the list
     the artist chose from (a re-solve's own list holds the references, not the retrieval's best)."""
     last = context.scene.posture.result
+    _residuals(last, residuals)
     solve = result.solve
     last.armature = plan.armature
     last.root_direction, last.proportions, last.pivotal = solve.root_direction, solve.proportions, solve.pivotal
@@ -122,13 +149,18 @@ def remember(context, plan: Plan, result, new_list: bool):
                  f"root direction {result.root_direction}, {last.core_ms:.1f} ms")
 
 
+def residual_note(last) -> str:
+    """How far the rig's joints lie from the markers, in words for a report."""
+    return (f"joints {last.residual_mean_px:.1f} px from their markers on average, the farthest "
+            f"{last.residual_worst_joint.replace('_', ' ')} ({last.residual_worst_px:.1f} px)")
+
+
 def run(context, armature=None, candidate=None):
     """Reconstruct: a new solve (no flips). Returns core's Result; raises BadInput with the scene unchanged."""
     plan = gather(context, armature)
     result = reconstruct(plan.figure, plan.library, top_k=context.scene.posture.top_k, candidate=candidate,
                          options=OPTIONS)
-    write(context, plan, result)
-    remember(context, plan, result, new_list=True)
+    remember(context, plan, result, write(context, plan, result), new_list=True)
     return result
 
 
@@ -152,6 +184,5 @@ def run_again(context, where: str, flip=None, candidate=None):
         raise BadInput(where, "the library changed since Reconstruct: reconstruct again")
     result = resolve(plan.figure, plan.library, solve, flip=flip, candidate=candidate,
                      top_k=context.scene.posture.top_k, options=OPTIONS)
-    write(context, plan, result)
-    remember(context, plan, result, new_list=False)
+    remember(context, plan, result, write(context, plan, result), new_list=False)
     return result

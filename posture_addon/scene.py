@@ -23,11 +23,12 @@ camera, so a marker moved off the plane (G in another view) still reads right.
 
 A posed rig is set upright before the camera (its rest "up" along the camera's
 up, its rest "left" along image right for the front view: core.retarget's
-armature -> camera) and then placed: orthographic, scaled by result.scale * k
-(pixels per unit times plane units per pixel) with the pelvis on the pelvis
-marker's ray at half the image distance; perspective, kept at its scale and slid
-along the pelvis ray to the depth where the rig's size in pixels equals
-result.scale.
+armature -> camera) and then placed where its posed joints best cover the markers
+(core.retarget.fit_to_markers: s pixels per armature unit, the pelvis's pixel; the
+rig's proportions need not be the person's): orthographic, scaled by s * k
+(pixels per unit times plane units per pixel) with the pelvis on that pixel's ray
+at half the image distance; perspective, kept at its scale and slid along the
+pelvis ray to the depth where the rig's size in pixels is s.
 
 A rig's Actions are read in Blender's world (Z up, a rig faces -Y) and given to
 core's library in its frame (Y up, facing +Z, metres): world_to_library.
@@ -120,15 +121,16 @@ class ImagePlane:
         """World rotation of a rig's object standing upright before the camera, from its rest joints."""
         return object_rotation(self.rotation(), rest)
 
-    def armature_placement(self, result_scale, pelvis_px, rest, pelvis_pose, object_scale):
-        """(4x4 world matrix, scale) of a rig whose armature-space pelvis `pelvis_pose` lands on the
-        pelvis marker; object_scale is the rig's scale now (kept by a perspective camera)."""
+    def armature_placement(self, px_scale, pelvis_px, rest, pelvis_pose, object_scale):
+        """(4x4 world matrix, scale) of a rig px_scale pixels per armature unit whose armature-space
+        pelvis `pelvis_pose` lands on pelvis_px; object_scale is the rig's scale now (kept by a
+        perspective camera)."""
         if self.ortho:
-            scale = float(result_scale) * self.k
+            scale = float(px_scale) * self.k
             depth = self.distance / 2.0
         else:
             scale = float(object_scale)
-            depth = scale * self.distance / (self.k * float(result_scale))
+            depth = scale * self.distance / (self.k * float(px_scale))
         pelvis_world = np.array(self.pixels_to_world(pelvis_px, depth))
         return object_matrix(self.armature_rotation(rest), scale, pelvis_world, pelvis_pose), scale
 

@@ -121,6 +121,7 @@ class POSTURE_PT_armature(_Panel, bpy.types.Panel):
         p = ob.posture
         layout.prop(p, "rig_preset")
         layout.prop(p, "torso_share")
+        layout.prop(p, "rig_is_person")
         if p.rig_preset in ('CUSTOM', 'AUTO'):
             box = layout.box()
             box.label(text="Bone mapping (bones parent first, comma separated)")
@@ -156,6 +157,9 @@ class POSTURE_PT_reconstruct(_Panel, bpy.types.Panel):
         layout.operator("posture.reconstruct", icon='ARMATURE_DATA')
         if last.info:
             layout.label(text=last.info)
+        if len(last.residuals):
+            layout.label(text=f"Joints from markers: mean {last.residual_mean_px:.1f} px, worst "
+                              f"{last.residual_worst_joint.replace('_', ' ')} {last.residual_worst_px:.1f} px")
         if len(last.candidates):
             layout.label(text="7. Alternatives")
             layout.template_list("POSTURE_UL_candidates", "", last, "candidates", last, "candidate_index", rows=4)

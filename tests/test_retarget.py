@@ -204,3 +204,26 @@ def test_segment_lengths_are_the_rig_proportions():
     assert list(lengths) == [s for s, _, _ in SEGMENTS]
     assert lengths["torso"] == pytest.approx(0.5) and lengths["left_upper_arm"] == pytest.approx(0.28)
     assert lengths["left_lower_leg"] == pytest.approx(math.hypot(0.01, 0.43))
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_fit_to_markers_recovers_the_placement_and_fits_another_body_best(seed):
+    rng = np.random.default_rng(seed)
+    joints = rng.normal(size=(14, 3))
+    s, pelvis = 180.0 + 40 * rng.random(), np.array([300.0, 320.0]) + rng.normal(size=2) * 20
+    flip = np.array([1.0, -1.0])
+    markers = pelvis + s * (joints[:, :2] - joints[J["pelvis"], :2]) * flip
+    markers[[5, 9]] = np.nan                                # hidden joints take no part
+    got_s, got_pelvis = rt.fit_to_markers(joints + [0.3, -0.2, 5.0], markers)
+    assert got_s == pytest.approx(s, rel=1e-9) and np.allclose(got_pelvis, pelvis, atol=1e-9)
+    # another body on the same markers: no exact fit, but no nearby placement fits better
+    other = joints * rng.uniform(0.8, 1.2, size=(14, 1))
+    got_s, got_pelvis = rt.fit_to_markers(other, markers)
+
+    def cost(scale, at):
+        px = at + scale * (other[:, :2] - other[J["pelvis"], :2]) * flip
+        return float(np.nansum((px - markers) ** 2))
+    best = cost(got_s, got_pelvis)
+    assert best > 1e-6
+    for ds, dp in ((1.0, (0, 0)), (-1.0, (0, 0)), (0.0, (0.5, 0)), (0.0, (0, -0.5))):
+        assert cost(got_s + ds, got_pelvis + np.array(dp)) > best

@@ -9,8 +9,8 @@ from bpy_extras.io_utils import ExportHelper, ImportHelper
 from ...core.errors import BadInput
 from ...core.figure import load_figure, save_figure
 from .. import scene as sc
-from ..reconstruction import target_armature
-from ..rigs import resolve_mapping, rest_segment_lengths
+from ..reconstruction import person_lengths, target_armature
+from ..rigs import resolve_mapping
 from ._base import guarded
 
 
@@ -66,7 +66,8 @@ class POSTURE_OT_import_figure(bpy.types.Operator, ImportHelper):
 
 
 class POSTURE_OT_export_figure(bpy.types.Operator, ExportHelper):
-    """Export the markers as a posture-figure/1 JSON file (with the armature's segment lengths if one is mapped)"""
+    """Export the markers as a posture-figure/1 JSON file (with the armature's segment lengths only if
+    it is marked as having the person's proportions)"""
     bl_idname = "posture.export_figure"
     bl_label = "Export Figure"
     filename_ext = ".json"
@@ -77,7 +78,7 @@ class POSTURE_OT_export_figure(bpy.types.Operator, ExportHelper):
             lengths = None
             try:
                 ob = target_armature(context)
-                lengths = rest_segment_lengths(ob, resolve_mapping(ob))
+                lengths = person_lengths(ob, resolve_mapping(ob))
             except BadInput:
                 pass
             fig = sc.figure_from_scene(context.scene, lengths)

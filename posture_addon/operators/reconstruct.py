@@ -26,7 +26,8 @@ class POSTURE_OT_reconstruct(bpy.types.Operator):
         def run():
             rc.run(context, candidate=None if self.candidate < 0 else self.candidate)
             note = posing_note(rc.target_armature(context))
-            return f"Posed with {context.scene.posture.result.info}{note}"
+            last = context.scene.posture.result
+            return f"Posed with {last.info}; {rc.residual_note(last)}{note}"
         return guarded(self, run)
 
 

@@ -28,8 +28,7 @@ def expected_result(ctx, ob, library):
     pkg = h.load_package()
     pa = pkg.posture_addon
     mapping = pa.rigs.resolve_mapping(ob)
-    lengths = pa.rigs.rest_segment_lengths(ob, mapping)
-    fig = pa.scene.figure_from_scene(ctx.scene, lengths)
+    fig = pa.scene.figure_from_scene(ctx.scene, pa.reconstruction.person_lengths(ob, mapping))
     return pkg.core.reconstruct.reconstruct(fig, library, top_k=ctx.scene.posture.top_k,
                                             options=pkg.posture_addon.reconstruction.OPTIONS), mapping
 

@@ -36,7 +36,7 @@ def degrees(a, b):
 
 def figure_of(ctx, ob):
     pa = h.load_package().posture_addon
-    return pa.scene.figure_from_scene(ctx.scene, pa.rigs.rest_segment_lengths(ob, pa.rigs.resolve_mapping(ob)))
+    return pa.scene.figure_from_scene(ctx.scene, pa.reconstruction.person_lengths(ob, pa.rigs.resolve_mapping(ob)))
 
 
 def test_choose_candidate(clean, tmp_path, library):

@@ -87,6 +87,8 @@ class POSTURE_PG_result(bpy.types.PropertyGroup):
     (core.reconstruct.Solve: the fits, weights and scale follow from these and the markers), and
     what the panel lists."""
     armature: PointerProperty(name="Posed Armature", type=bpy.types.Object, poll=_is_armature)
+    rig_is_person: BoolProperty(name="Rig Is the Person", description="The solve had the rig's lengths as the "
+                                "person's (a flip or a choice solves it again with the same figure)")
     root_direction: IntProperty(name="Root Direction", default=0, description="0: no reconstruction yet")
     proportions: IntProperty(name="Proportions", description="Library posture whose proportions fill unmeasured segments")
     references: CollectionProperty(type=POSTURE_PG_reference)

@@ -68,19 +68,21 @@ def target_armature(context):
     raise BadInput("Armature", "several armatures: choose one in the panel or make it active")
 
 
-def person_lengths(ob, mapping):
+def person_lengths(ob, mapping, rig_is_person=None):
     """The person's segment lengths as the figure gives them to core: the rig's own where the rig is
-    the person, else None (core estimates them)."""
-    return rest_segment_lengths(ob, mapping) if ob.posture.rig_is_person else None
+    the person (rig_is_person, else the armature's setting), else None (core estimates them)."""
+    if rig_is_person is None:
+        rig_is_person = ob.posture.rig_is_person
+    return rest_segment_lengths(ob, mapping) if rig_is_person else None
 
 
-def gather(context, armature=None) -> Plan:
+def gather(context, armature=None, rig_is_person=None) -> Plan:
     scene = context.scene
     ob = armature or target_armature(context)
     mapping = resolve_mapping(ob)
     rest = rest_joints(ob, mapping)
     plane = image_plane(scene)
-    figure = figure_from_scene(scene, person_lengths(ob, mapping), plane)
+    figure = figure_from_scene(scene, person_lengths(ob, mapping, rig_is_person), plane)
     lib, label = library_mod.build(scene, context.window_manager)
     return Plan(ob, mapping, rest, figure, plane, lib, label)
 
@@ -126,6 +128,7 @@ def remember(context, plan: Plan, result, residuals, new_list: bool):
     _residuals(last, residuals)
     solve = result.solve
     last.armature = plan.armature
+    last.rig_is_person = bool(plan.figure.segment_lengths)
     last.root_direction, last.proportions, last.pivotal = solve.root_direction, solve.proportions, solve.pivotal
     last.references.clear()
     for posture in solve.references:
@@ -176,10 +179,11 @@ def stored_solve(context, where: str) -> tuple[Solve, object]:
 
 def run_again(context, where: str, flip=None, candidate=None):
     """The last reconstruction solved again (core.reconstruct.resolve) with a depth flip or another
-    candidate, on the armature it posed. Returns core's Result."""
+    candidate, on the armature it posed and the figure it solved (with the rig's lengths or without,
+    as Reconstruct had them). Returns core's Result."""
     solve, ob = stored_solve(context, where)
-    plan = gather(context, ob)
     last = context.scene.posture.result
+    plan = gather(context, ob, last.rig_is_person)
     if (len(plan.library), plan.label) != (last.library_size, last.library_label):
         raise BadInput(where, "the library changed since Reconstruct: reconstruct again")
     result = resolve(plan.figure, plan.library, solve, flip=flip, candidate=candidate,

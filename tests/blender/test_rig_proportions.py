@@ -113,3 +113,34 @@ def test_export_figure_writes_lengths_only_for_the_person(clean, tmp_path, libra
     assert bpy.ops.posture.export_figure(filepath=str(path)) == {'FINISHED'}
     written = json.loads(path.read_text())["segment_lengths"]
     assert written == pytest.approx(pa.rigs.rest_segment_lengths(ob, pa.rigs.resolve_mapping(ob)))
+
+
+def test_flips_and_candidates_resolve_the_persons_figure_and_restore(clean, tmp_path, library):
+    ctx = clean
+    pkg = h.load_package()
+    pa = pkg.posture_addon
+    setup_scene(ctx, tmp_path, library, index=7, k=2)
+    ob = scaled_mannequin(ctx, "Long Legs", {"left_upper_leg": 2.0, "right_lower_leg": 2.0})
+    first = _reconstruct(ctx, ob)
+    mapping = pa.rigs.resolve_mapping(ob)
+    last = ctx.scene.posture.result
+    seg = next(d.name for d in last.depth_signs if d.sign)
+    solve, _ = pa.reconstruction.stored_solve(ctx, "test")
+    person = pa.scene.figure_from_scene(ctx.scene)                  # no segment_lengths
+    want = pkg.core.reconstruct.resolve(person, library, solve, flip=seg, top_k=ctx.scene.posture.top_k,
+                                        options=pa.reconstruction.OPTIONS)
+    ob.posture.rig_is_person = True           # after Reconstruct: its solve keeps the figure it had
+    assert bpy.ops.posture.flip_depth(segment=seg) == {'FINISHED'}
+    got = camera_directions(ctx, ob, mapping)
+    J = pkg.core.body.JOINT_INDEX
+    for name, p, c in pkg.core.body.SEGMENTS:
+        v = want.joints3d[J[c]] - want.joints3d[J[p]]
+        assert degrees(got[name], v / np.linalg.norm(v)) < 0.5, name
+    assert bpy.ops.posture.flip_depth(segment=seg) == {'FINISHED'}
+    assert bpy.ops.posture.choose_candidate(index=2) == {'FINISHED'}
+    assert bpy.ops.posture.choose_candidate(index=0) == {'FINISHED'}
+    back = camera_directions(ctx, ob, mapping)
+    # core restores exactly; Blender's float32 bones leave dot products within about 1e-7 of 1,
+    # which arccos reads as up to about 0.03 degrees
+    assert max(degrees(first[s], back[s]) for s in first) < 0.1
+    assert all(np.isfinite(r.px) for r in last.residuals)

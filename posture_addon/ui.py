@@ -158,8 +158,10 @@ class POSTURE_PT_reconstruct(_Panel, bpy.types.Panel):
         if last.info:
             layout.label(text=last.info)
         if len(last.residuals):
-            layout.label(text=f"Joints from markers: mean {last.residual_mean_px:.1f} px, worst "
-                              f"{last.residual_worst_joint.replace('_', ' ')} {last.residual_worst_px:.1f} px")
+            col = layout.column(align=True)
+            col.label(text=f"Joints from markers: mean {last.residual_mean_px:.1f} px")
+            col.label(text=f"farthest: {last.residual_worst_joint.replace('_', ' ')} "
+                           f"{last.residual_worst_px:.1f} px")
         if len(last.candidates):
             layout.label(text="7. Alternatives")
             layout.template_list("POSTURE_UL_candidates", "", last, "candidates", last, "candidate_index", rows=4)

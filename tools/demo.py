@@ -130,10 +130,12 @@ def demo_sample(pkg, lib, folder: Path, entry: dict, out: Path, tmp: Path, size:
     result = pa.reconstruction.run_again(context, "demo")     # the same solve, as core's Result
 
     # the same figure through core directly, with the add-on's options (its reference camera is
-    # orthographic: no photo perspective assumed)
+    # orthographic: no photo perspective assumed) and, as the add-on solves it, without the
+    # person's lengths (the mannequin is not taken for the person: "Rig Is the Person" is off)
+    figure = core.figure.load_figure(fig_path)
+    figure.segment_lengths = {}
     t = time.perf_counter()
-    direct = core.reconstruct.reconstruct(core.figure.load_figure(fig_path), lib, top_k=scene.posture.top_k,
-                                          options=pa.reconstruction.OPTIONS)
+    direct = core.reconstruct.reconstruct(figure, lib, top_k=scene.posture.top_k, options=pa.reconstruction.OPTIONS)
     t_core = time.perf_counter() - t
 
     # what is on the mannequin now, back in the camera frame (pelvis at the origin, metres)

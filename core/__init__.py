@@ -13,7 +13,13 @@ a Single Image". One module per idea of the paper:
     physical       the physical constraint: depths and their signs   (Sec. 3.2.1)
     environmental  the environmental constraint: feet on the floor   (Sec. 3.2.2)
     perspective    a photo's perspective undone                      (beyond the paper)
+    proportions    the person's segment lengths, estimated with the pose (beyond the paper)
+    rerank         the candidates re-ranked by their 2D fit          (beyond the paper)
     reconstruct    the whole pipeline and posture-result/1           (Fig. 1, CONTRACT §4)
-    metrics        nRMSE, PA-MPJPE, depth-sign accuracy              (CONTRACT §7)
+    retarget       rotations that pose a rig with the reconstruction (the add-on's maths)
+    metrics        nRMSE, PA-MPJPE, depth-sign accuracy, angles      (CONTRACT §7)
     evaluate       the evaluation protocol                           (Sec. 4, CONTRACT §7)
+
+and beside them: synthesis/ and builtin (the built-in library), io (checked, atomic output),
+errors (BadInput), cli (the command line).
 """

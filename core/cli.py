@@ -18,12 +18,11 @@ from pathlib import Path
 import numpy as np
 
 from .bvh import iter_bvh_files
-from .errors import BadInput
+from .errors import BadInput, shown_path
 from .figure import read_json_file
 from .io import check_output, write_atomic
 from .library import BUILTIN, open_library
 from .reconstruct import METHODS
-
 
 
 def _read_map(path):
@@ -116,7 +115,8 @@ def _result_line(path, library, args, options):
     except Exception as exc:  # a bug of ours, not the user's: that figure's error, and exit 1 at the end
         message = ("internal error: the reconstruction is not finite" if isinstance(exc, ValueError)
                    and "JSON compliant" in str(exc) else f"internal error: {exc.__class__.__name__}: {exc}")
-        print(f"error: {BadInput(path, message + ' (please report it)')}", file=sys.stderr)
+        message = " ".join(message.split())          # one line, whatever the exception says
+        print(f"error: {shown_path(path)}: {message} (please report it)", file=sys.stderr)
         return json.dumps(error_dict(str(path), message)), 1
 
 

@@ -9,8 +9,12 @@ class BadInput(Exception):
     """Input the user can fix: malformed file, invalid figure, unusable library."""
 
     def __init__(self, where, problem: str):
-        where = str(where)
-        # a file name with a newline or an escape character would break the one line: quote it
-        self.where = where if where.isprintable() else repr(where)
+        self.where = shown_path(where)
         self.problem = " ".join(str(problem).split())
         super().__init__(f"{self.where}: {self.problem}")
+
+
+def shown_path(where) -> str:
+    """A file name for a one-line message: quoted where a newline or an escape would break the line."""
+    where = str(where)
+    return where if where.isprintable() else repr(where)

@@ -295,5 +295,5 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         return 130
     except Exception as exc:  # an internal failure, not the user's: say so, briefly
-        print(f"internal error: {exc.__class__.__name__}: {exc} (please report it)", file=sys.stderr)
+        print(" ".join(f"internal error: {exc.__class__.__name__}: {exc} (please report it)".split()), file=sys.stderr)
         return 1

@@ -263,3 +263,10 @@ def fit_to_markers(joints, markers):
     s = float(np.sum(dx * du) / np.sum(dx * dx))
     offset = uv.mean(axis=0) - s * xy.mean(axis=0)
     return s, offset + s * joints[J["pelvis"], :2] * np.array([1.0, -1.0])
+
+
+def marker_distances(pixels, markers) -> np.ndarray:
+    """Each joint's distance in px from its marker (NaN where the marker is hidden): how well the
+    placed rig overlays the figure (14, 2) each."""
+    d = np.asarray(pixels, dtype=np.float64) - np.asarray(markers, dtype=np.float64)
+    return np.hypot(d[:, 0], d[:, 1])

@@ -23,8 +23,8 @@ import numpy as np
 from ..core.body import JOINT_INDEX, JOINTS, SEGMENT_NAMES
 from ..core.errors import BadInput
 from ..core.reconstruct import Options, Solve, reconstruct, resolve
+from ..core.retarget import armature_to_camera, camera_to_armature, fit_to_markers, marker_distances
 from . import library as library_mod
-from ..core.retarget import armature_to_camera, camera_to_armature, fit_to_markers
 from .pose import apply_pose, place_armature, posed_joints
 from .rigs import Mapping, resolve_mapping, rest_joints, rest_segment_lengths
 from .scene import ImagePlane, figure_from_scene, image_plane
@@ -99,7 +99,7 @@ def write(context, plan: Plan, result) -> np.ndarray:
     place_armature(ob, plan.plane, scale, pelvis_px, plan.rest, posed[JOINT_INDEX["pelvis"]])
     context.view_layer.update()
     pixels = np.array([plan.plane.world_to_pixels(p) for p in posed_joints(ob, plan.mapping)])
-    return np.linalg.norm(pixels - plan.figure.points, axis=1)
+    return marker_distances(pixels, plan.figure.points)
 
 
 def _signs(collection, signs: dict):

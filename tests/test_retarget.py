@@ -227,3 +227,12 @@ def test_fit_to_markers_recovers_the_placement_and_fits_another_body_best(seed):
     assert best > 1e-6
     for ds, dp in ((1.0, (0, 0)), (-1.0, (0, 0)), (0.0, (0.5, 0)), (0.0, (0, -0.5))):
         assert cost(got_s + ds, got_pelvis + np.array(dp)) > best
+
+
+def test_marker_distances_are_per_joint_and_nan_where_hidden():
+    markers = np.zeros((14, 2))
+    markers[3] = np.nan
+    pixels = np.zeros((14, 2))
+    pixels[5] = [3.0, 4.0]
+    d = rt.marker_distances(pixels, markers)
+    assert d[5] == 5.0 and np.isnan(d[3]) and np.count_nonzero(np.nan_to_num(d)) == 1

@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from .body import JOINT_INDEX as J, pixels_to_plane
+from .retarget import rotation_between
 
 _EPS = 1e-9
 FLOOR_PASSES = 2      # level feet: the second pass's distance is within noise of the first's
@@ -50,13 +51,9 @@ def aimed_at_pelvis(plane: np.ndarray, focal: float, centre) -> np.ndarray:
     pelvis (a rotation, so exact): the person on the optical axis, where the undoing below holds,
     however far off the axis the principal point put them (a crop, a wide lens)."""
     rays = np.column_stack([plane - centre, np.full(len(plane), float(focal))])
-    axis = rays[J["pelvis"]] / np.linalg.norm(rays[J["pelvis"]])
-    turn = np.cross(axis, [0.0, 0.0, 1.0])
-    sin, cos = np.linalg.norm(turn), axis[2]
-    if sin < 1e-12:
+    if np.allclose(plane[J["pelvis"]], centre, rtol=0.0, atol=1e-12 * focal):
         return plane
-    k = np.array([[0, -turn[2], turn[1]], [turn[2], 0, -turn[0]], [-turn[1], turn[0], 0]]) / sin
-    rotation = np.eye(3) + sin * k + (1 - cos) * k @ k          # Rodrigues: the pelvis ray -> the axis
+    rotation = rotation_between(rays[J["pelvis"]], [0.0, 0.0, 1.0])    # the pelvis ray -> the axis
     turned = rays @ rotation.T
     # a joint at or behind the camera's plane has no image: keep it just in front (never reached
     # by a photo, whose joints all lie within 90 degrees of the pelvis's ray)

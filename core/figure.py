@@ -46,6 +46,9 @@ class Figure:
     camera: dict | None = None
     person_height: float | None = None      # standing height, any unit (core.proportions)
     head_top: np.ndarray | None = None
+    frame: int | None = None                # the figure's frame number in a shot
+    skip: bool = False                      # this frame of a shot has no usable markers
+    confidence: np.ndarray = field(default_factory=lambda: np.ones(len(JOINTS)))  # (14,) in [0, 1]
 
     @property
     def visible(self) -> np.ndarray:
@@ -122,6 +125,35 @@ def parse_person_height(value, where) -> float | None:
         raise BadInput(where, f"person_height = {height:g} is not a person's height in any unit "
                               f"(expected {LENGTH_RANGE[0]:g} to {LENGTH_RANGE[1]:g})")
     return height
+
+
+def parse_frame(value, where) -> int | None:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int) or abs(value) > 10 ** 9:
+        raise BadInput(where, f"frame must be an integer frame number, not {_shown(value)}")
+    return value
+
+
+def parse_confidence(data, where) -> np.ndarray:
+    """A joint's confidence in [0, 1] (a detector's visibility score); absent joints are sure (1)."""
+    confidence = np.ones(len(JOINTS))
+    if data is None:
+        return confidence
+    if not isinstance(data, dict):
+        raise BadInput(where, "confidence must be an object of joint names to numbers in [0, 1]")
+    for name, value in data.items():
+        if name in OPTIONAL_JOINTS:
+            continue
+        if name not in JOINT_INDEX:
+            raise BadInput(where, f"unknown joint name {name!r} in confidence")
+        if value is None:
+            continue
+        c = _number(value, where, f"confidence.{name}")
+        if not 0 <= c <= 1:
+            raise BadInput(where, f"confidence.{name} must be in [0, 1], not {c:g}")
+        confidence[JOINT_INDEX[name]] = c
+    return confidence
 
 
 def _point(value, where, name):
@@ -211,6 +243,14 @@ def parse_figure(data, where: str) -> Figure:
     if joints.get("head_top") is not None:
         fig.head_top = np.array(_point(joints["head_top"], where, "joint head_top"))
     _parse_image(data, where, fig)
+    fig.frame = parse_frame(data.get("frame"), where)
+    skip = data.get("skip")                          # null: as if absent
+    if skip is not None and not isinstance(skip, bool):
+        raise BadInput(where, "skip must be true or false")
+    if skip:                                         # a shot's frame without usable markers
+        fig.skip = True                              # (its joints are not checked further)
+        fig.root_direction = parse_root_direction(data.get("root_direction", "auto"), where)
+        return fig
 
     for n in ("pelvis", "neck"):
         if not fig.visible[JOINT_INDEX[n]]:
@@ -236,6 +276,7 @@ def parse_figure(data, where: str) -> Figure:
     if feet is not None and not isinstance(feet, bool):
         raise BadInput(where, "feet_on_floor must be true or false")
     fig.feet_on_floor = bool(feet)
+    fig.confidence = parse_confidence(data.get("confidence"), where)
     _parse_camera(data, where, fig)
     return fig
 
@@ -299,6 +340,12 @@ def figure_to_dict(fig: Figure) -> dict:
         out["feet_on_floor"] = True
     if fig.camera:
         out["camera"] = fig.camera
+    if fig.frame is not None:
+        out["frame"] = fig.frame
+    if fig.skip:
+        out["skip"] = True
+    if np.any(fig.confidence < 1):
+        out["confidence"] = {n: float(c) for n, c in zip(JOINTS, fig.confidence)}
     return out
 
 

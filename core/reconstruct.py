@@ -251,6 +251,8 @@ def reconstruct(fig: Figure, library, *, top_k: int = 10, feet_on_floor: bool | 
     forced as resolve(flip=) forces them).
     """
     _check(library, candidate, depth_signs)
+    if fig.skip:
+        raise BadInput(fig.name, "the figure is marked skip: it has no markers to reconstruct")
     t0 = time.perf_counter()
     plane, alpha, voting = figure_angles(fig)
     k, pool = retrieve_candidates(fig, library, alpha, voting, top_k, options)

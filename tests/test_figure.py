@@ -2,6 +2,7 @@
 
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -108,3 +109,37 @@ def test_figure_to_dict_keeps_hidden_as_null():
     data["joints"]["left_wrist"] = None
     out = figure_to_dict(parse_figure(data, "f"))
     assert out["joints"]["left_wrist"] is None and json.dumps(out)
+
+
+def _shot_figure(**extra):
+    data = {"format": "posture-figure/1", "root_direction": 2,
+            "joints": {n: [500.0 + 10 * i, 300.0 + 40 * i] for i, n in enumerate(JOINTS)}}
+    data.update(extra)
+    return data
+
+
+def test_frame_skip_and_confidence_are_read_and_written_back():
+    fig = parse_figure(_shot_figure(frame=12, confidence={"left_wrist": 0.25, "pelvis": 1}), "f.json")
+    assert fig.frame == 12 and not fig.skip
+    assert fig.confidence[JOINTS.index("left_wrist")] == 0.25 and fig.confidence.sum() == 13.25
+    again = parse_figure(figure_to_dict(fig), "again")
+    assert again.frame == 12 and np.array_equal(again.confidence, fig.confidence)
+    assert "confidence" not in figure_to_dict(parse_figure(_shot_figure(), "g.json"))
+
+
+def test_a_skipped_frame_may_have_no_joints():
+    fig = parse_figure(_shot_figure(frame=3, skip=True, joints={n: None for n in JOINTS}), "s.json")
+    assert fig.skip and fig.frame == 3 and np.isnan(fig.points).all()
+    assert figure_to_dict(fig)["skip"] is True
+
+
+@pytest.mark.parametrize("extra, problem", [
+    ({"frame": 1.5}, "frame must be an integer"), ({"frame": True}, "frame must be an integer"),
+    ({"skip": "yes"}, "skip must be true or false"),
+    ({"confidence": {"left_wrist": 1.5}}, "confidence.left_wrist must be in [0, 1]"),
+    ({"confidence": {"tail": 0.5}}, "unknown joint name 'tail' in confidence"),
+    ({"confidence": [0.5]}, "confidence must be an object"),
+])
+def test_bad_shot_keys_are_bad_input(extra, problem):
+    with pytest.raises(BadInput, match=re.escape(problem)):
+        parse_figure(_shot_figure(**extra), "bad.json")

@@ -88,14 +88,19 @@ def focal_length(view: View, height: float) -> float:
     return view.share * IMAGE_SIZE * view.distance / height
 
 
+def perspective(points: np.ndarray, distance: float, focal: float, principal: np.ndarray) -> np.ndarray:
+    """Pixels (v down) of points in a camera's frame shifted by `distance` along its axis: the camera
+    sits at (0, 0, distance), looking down -z."""
+    depth = distance - points[:, 2]
+    u = principal[0] + focal * points[:, 0] / depth
+    v = principal[1] - focal * points[:, 1] / depth
+    return np.stack([u, v], axis=1)
+
+
 def project(truth: np.ndarray, view: View, height: float) -> np.ndarray:
     """Perspective projection to pixels (v down) by a camera at `distance` looking at the pelvis (truth in
-    its frame)."""
-    focal = focal_length(view, height)
-    depth = view.distance - truth[:, 2]
-    u = view.principal[0] + focal * truth[:, 0] / depth
-    v = view.principal[1] - focal * truth[:, 1] / depth
-    return np.stack([u, v], axis=1) + view.noise
+    its frame), with the view's labelling noise."""
+    return perspective(truth, view.distance, focal_length(view, height), view.principal) + view.noise
 
 
 def median_segment_lengths(joints: np.ndarray) -> dict:

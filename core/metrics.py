@@ -75,3 +75,58 @@ def length_ratio_error(estimate: np.ndarray, truth: np.ndarray) -> float:
     if e.sum() <= 0:
         return 1.0
     return float(np.mean(np.abs(e / e.sum() - t / t.sum()) / (t / t.sum())))
+
+
+# ---------------------------------------------------------------- in time (CONTRACT §7.2)
+
+def _pelvis_centred(frames: np.ndarray) -> np.ndarray:
+    frames = np.asarray(frames, dtype=np.float64)
+    return frames - frames[:, :1]
+
+
+def acceleration_errors_mm(estimates: np.ndarray, truths: np.ndarray, height: float) -> tuple[float, float]:
+    """(error, truth's own): the mean over joints and frames of |a_est - a_true| and of |a_true|, in mm per
+    frame^2 for a person scaled to PERSON_HEIGHT, a(t) = x(t+1) - 2 x(t) + x(t-1) on the joints of
+    (T, 14, 3) postures, pelvis-centred in each frame's camera frame. The estimate's unit is unknown,
+    so it is first scaled by the one factor that best fits all its frames to the truth (least squares).
+    The pelvis counts among the 14 joints (its acceleration is 0 in both). NaN below three frames."""
+    e, t = _pelvis_centred(estimates), _pelvis_centred(truths)
+    if len(t) < 3:
+        return float("nan"), float("nan")
+    norm = np.sum(e * e)
+    e = e * (np.sum(e * t) / norm if norm > 0 else 0.0)
+    a_e, a_t = (x[2:] - 2.0 * x[1:-1] + x[:-2] for x in (e, t))
+    mm = PERSON_HEIGHT / height * 1000.0
+    return (float(np.mean(np.linalg.norm(a_e - a_t, axis=-1)) * mm),
+            float(np.mean(np.linalg.norm(a_t, axis=-1)) * mm))
+
+
+def _kept_depth_signs(truths: np.ndarray):
+    """Per consecutive pair of frames and segment: whether the segment's true depth extent exceeds 10% of
+    its length in both frames, and the true signs of z_child - z_parent."""
+    t = segment_vectors(np.asarray(truths, dtype=np.float64))
+    deep = np.abs(t[..., 2]) > 0.1 * np.linalg.norm(t, axis=-1)
+    sign = np.sign(t[..., 2])
+    return deep[1:] & deep[:-1], sign
+
+
+def spurious_flips_per_second(estimates: np.ndarray, truths: np.ndarray, fps: float = 30.0) -> float:
+    """Changes of an estimated segment's depth sign between consecutive frames where the truth keeps its
+    sign (segments deep in both frames, as depth_sign_counts counts them; an estimated flat segment is a
+    change), over the nine segments, per second of the clip ((T - 1) / fps). NaN below two frames."""
+    if len(truths) < 2:
+        return float("nan")
+    deep, true_sign = _kept_depth_signs(truths)
+    kept = deep & (true_sign[1:] == true_sign[:-1])
+    e = np.sign(segment_vectors(np.asarray(estimates, dtype=np.float64))[..., 2])
+    changed = (e[1:] != e[:-1]) | (e[1:] == 0) | (e[:-1] == 0)
+    return float(np.sum(kept & changed) / ((len(truths) - 1) / fps))
+
+
+def true_flips_per_second(truths: np.ndarray, fps: float = 30.0) -> float:
+    """The truth's own depth-sign changes between consecutive frames, over the segments deep in both
+    frames, per second (for scale beside spurious_flips_per_second). NaN below two frames."""
+    if len(truths) < 2:
+        return float("nan")
+    deep, sign = _kept_depth_signs(truths)
+    return float(np.sum(deep & (sign[1:] != sign[:-1])) / ((len(truths) - 1) / fps))

@@ -145,6 +145,10 @@ def cmd_evaluate(args):
     from .evaluate import evaluate, format_table, summarise, write_report
 
     options = _options(args)
+    if args.sequence and args.pitch_max is not None:
+        raise BadInput("--pitch-max", "does not apply with --sequence (its camera is level, CONTRACT 7.2)")
+    if not args.sequence and (args.per_frame or args.frames is not None):
+        raise BadInput("--per-frame" if args.per_frame else "--frames", "applies only with --sequence")
     if args.json:
         check_output(args.json, _input_files(args.library) + _input_files(args.test))
     test_files = iter_bvh_files(args.test)
@@ -155,6 +159,8 @@ def cmd_evaluate(args):
     if shared:
         raise BadInput(sorted(shared)[0], "is both in the library and in the test set (CONTRACT §7)")
     clips = [load_clip(p) for p in test_files]
+    if args.sequence:
+        return _evaluate_sequence(args, library, clips, options)
     t0 = time.perf_counter()
     records = evaluate(library, clips, seed=args.seed, every=args.every, feet_on_floor=args.feet_on_floor,
                        options=options, with_camera=args.with_camera, progress=Progress("clip"),
@@ -169,6 +175,33 @@ def cmd_evaluate(args):
                 "library_postures": len(library), "method": args.method,
                 "with_camera": args.with_camera, "no_lengths": args.no_lengths, "pitch_max": args.pitch_max}
         write_report(args.json, summary, records, meta, _input_files(args.library) + _input_files(args.test))
+    return 0
+
+
+def _evaluate_sequence(args, library, clips, options):
+    """evaluate --sequence: the sequence protocol (CONTRACT 7.2), each test clip one shot."""
+    from .evaluate import write_report
+    from .sequence_protocol import evaluate_sequences, format_table, summarise
+
+    modes = ("sequence", "per-frame") if args.per_frame else ("sequence",)
+    t0 = time.perf_counter()
+    scores = evaluate_sequences(library, clips, seed=args.seed, modes=modes, max_frames=args.frames,
+                                with_camera=args.with_camera, options=options,
+                                feet_on_floor=True if args.feet_on_floor else None, progress=Progress("clip"))
+    for score in scores:
+        if score.error:
+            print(f"error: {score.source} ({score.mode}): the shot failed: {score.error}", file=sys.stderr)
+    summary = summarise(scores)
+    print(f"library: {len(library)} postures; test: {summary[modes[0]]['overall']['frames']} frames at 30 fps "
+          f"from {len(clips)} clips; seed {args.seed}; method {args.method}; {time.perf_counter() - t0:.1f} s")
+    print(format_table(summary))
+    if args.json:
+        meta = {"library": list(map(str, args.library)), "test": list(map(str, args.test)), "seed": args.seed,
+                "sequence": True, "modes": list(modes), "frames": args.frames, "step": args.step,
+                "feet_on_floor": args.feet_on_floor, "library_postures": len(library), "method": args.method,
+                "with_camera": args.with_camera}
+        write_report(args.json, summary, [f for s in scores for f in s.per_frame], meta,
+                     _input_files(args.library) + _input_files(args.test))
     return 0
 
 
@@ -262,7 +295,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--json", metavar="OUT", help="write the summary and every figure's scores")
     p.add_argument("--step", type=_count, default=1, help="library: keep every N-th frame")
-    p.add_argument("--every", type=_count, default=10, help="test: every N-th frame (default 10)")
+    p.add_argument("--every", type=_count, default=10,
+                   help="test: every N-th frame (default 10; not with --sequence)")
     p.add_argument("--feet-on-floor", action="store_true")
     p.add_argument("--method", choices=METHODS, default="posture", help="posture (default) or paper")
     p.add_argument("--with-camera", action="store_true",
@@ -274,6 +308,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--pitch-max", type=_pitch, metavar="DEG",
                    help="tilt each camera by a pitch drawn in [-min(5, DEG), DEG] degrees, positive looking down "
                         "(15: the tilted case of CONTRACT 7.1)")
+    p.add_argument("--sequence", action="store_true",
+                   help="the sequence protocol (CONTRACT 7.2): each test clip one shot at 30 fps (every fps/30-th "
+                        "frame, so --every does not apply) seen by one panning camera, without segment_lengths; "
+                        "a table per clip: PA-MPJPE, depth signs, acceleration error, flips per second")
+    p.add_argument("--per-frame", action="store_true",
+                   help="with --sequence: also per-frame reconstruct on the same figures, side by side")
+    p.add_argument("--frames", type=_count, metavar="N",
+                   help="with --sequence: only the first N frames (at 30 fps) of each clip, for quick runs")
     p.set_defaults(run=cmd_evaluate)
 
     p = sub.add_parser("demo", help="reconstruct a sample figure against the built-in library")

@@ -116,3 +116,150 @@ def test_the_clip_is_taken_at_30_fps():
     assert clip_step(SimpleNamespace(frame_time=0.033333, source="a.bvh")) == 1     # as BVH files round it
     with pytest.raises(BadInput, match="30 fps"):
         clip_step(walker(fps=25.0))
+
+
+# ---------------------------------------------------------------- the measures in time
+
+def still(frames=12, seed=3):
+    """A posture held still (no acceleration), pelvis at the origin."""
+    return np.repeat(random_postures(1, seed=seed), frames, axis=0)
+
+
+def test_acceleration_error_of_a_jittering_joint():
+    truth = still()
+    est = truth.copy()
+    d = 0.01
+    est[:, J["left_wrist"], 0] += d * (-1.0) ** np.arange(len(est))     # +-1 cm, alternating
+    err, own = acceleration_errors_mm(est, truth, 1.7)
+    # the estimate is scaled by one least-squares factor s first: |a| = s * 4 d on one joint of 14
+    s = np.sum(est * truth) / np.sum(est * est)
+    assert own == 0.0 and math.isclose(err, s * 4 * d / 14 * 1000.0, rel_tol=1e-9)
+    assert math.isclose(acceleration_errors_mm(est, truth, 0.85)[0], 2 * err)         # mm for a 1.7 m person
+
+
+def test_acceleration_error_ignores_scale_and_where_the_pelvis_is():
+    truth = still()
+    truth[:, J["right_ankle"], 2] += 0.5 * 0.004 * np.arange(len(truth)) ** 2       # 4 mm/frame^2 forward
+    err, own = acceleration_errors_mm(truth, truth, 1.7)
+    assert err < 1e-9 and math.isclose(own, 4.0 / 14, rel_tol=1e-6)
+    moved = 3.0 * truth + np.random.default_rng(0).normal(size=(len(truth), 1, 3))  # another unit, anywhere
+    assert acceleration_errors_mm(moved, truth, 1.7)[0] < 1e-9
+    assert all(math.isnan(v) for v in acceleration_errors_mm(truth[:2], truth[:2], 1.7))
+
+
+def segment_depths(depth):
+    """Frames whose left lower arm points straight out by `depth` of its length along z (and down)."""
+    out = still(len(depth))
+    elbow = out[:, J["left_elbow"]]
+    out[:, J["left_wrist"]] = elbow + np.stack([np.zeros(len(depth)), -np.sqrt(1 - depth ** 2), depth], 1) * 0.25
+    return out
+
+
+def test_spurious_flips_count_changes_where_the_truth_keeps_its_sign():
+    truth = segment_depths(np.full(11, 0.5))                    # 10 pairs: 1/3 s
+    seg = 5                                                         # left_lower_arm among the nine
+    assert segment_vectors(truth)[0, seg, 2] > 0
+    est = truth.copy()
+    base = spurious_flips_per_second(est, truth)
+    assert base == 0.0 and true_flips_per_second(truth) == 0.0
+    est[6:, J["left_wrist"], 2] -= 0.25                             # the estimate flips once at frame 6
+    assert math.isclose(spurious_flips_per_second(est, truth), 1 / (10 / 30))
+    flat = truth.copy()
+    flat[4, J["left_wrist"], 2] = flat[4, J["left_elbow"], 2]       # flat on frame 4: two changes
+    assert math.isclose(spurious_flips_per_second(flat, truth), 2 / (10 / 30))
+    failed = truth.copy()
+    failed[4] = no_answer(truth[4])                                 # every deep segment, twice
+    deep = np.abs(segment_vectors(truth)[:, :, 2]) > 0.1 * np.linalg.norm(segment_vectors(truth), axis=-1)
+    assert math.isclose(spurious_flips_per_second(failed, truth), 2 * (deep[3] & deep[4] & deep[5]).sum() / (10 / 30))
+    assert math.isnan(spurious_flips_per_second(truth[:1], truth[:1]))
+
+
+def test_a_true_flip_or_a_shallow_segment_is_not_spurious():
+    depth = np.array([0.5, 0.5, 0.5, -0.5, -0.5, 0.05, -0.05, 0.05])
+    truth = segment_depths(depth)
+    wrong = truth.copy()
+    wrong[:, J["left_wrist"], 2] = 2 * truth[:, J["left_elbow"], 2] - truth[:, J["left_wrist"], 2]   # mirrored in z
+    # the mirrored estimate flips exactly where the truth does, and on the shallow frames: none counted
+    assert spurious_flips_per_second(wrong, truth) == 0.0 == spurious_flips_per_second(truth, truth)
+    assert math.isclose(true_flips_per_second(truth), 1 / (7 / 30))        # 2->3 only; 5-6-7 are shallow
+    keep = truth.copy()
+    keep[:, J["left_wrist"], 2] = truth[:, J["left_elbow"], 2] + 0.1        # never flips: misses the true one
+    assert spurious_flips_per_second(keep, truth) == 0.0
+
+
+# ---------------------------------------------------------------- a shot solved and scored
+
+LIBRARY = PostureLibrary.from_joints(random_postures(300, seed=5))
+
+
+def test_per_frame_mode_is_scored_as_reconstruct_on_each_figure():
+    shot = make_shot(walker(frames=24), seed=0)
+    score = score_shot(shot, LIBRARY, SequenceOptions(per_frame=True))
+    assert score.mode == "per-frame" and score.frames == 12 and score.failed == 0 and not score.error
+    for t in (0, 7):
+        alone = reconstruct(shot.figures[t], LIBRARY).joints3d
+        assert math.isclose(score.per_frame[t].pa_mpjpe, pa_mpjpe_mm(alone, shot.truth[t], shot.height))
+    assert 0 < score.pa_mpjpe < 150 and 0 < score.depth_sign_accuracy <= 1
+    assert score.accel_error > 0 and score.truth_accel > 0 and score.flips_per_s >= 0
+
+
+def test_a_frame_without_an_answer_scores_as_no_answer():
+    shot = make_shot(walker(frames=8), seed=0)
+    outcomes = [reconstruct(f, LIBRARY) for f in shot.figures]
+    outcomes[2] = "skipped: the frame has no markers"
+    est, failed = estimates(outcomes, shot.truth)
+    assert list(failed) == [False, False, True, False]
+    assert np.array_equal(est[2], no_answer(shot.truth[2])) and np.array_equal(est[1], outcomes[1].joints3d)
+
+
+def test_both_modes_run_on_the_same_figures_and_pool_over_clips():
+    clips = [walker(frames=20, seed=1, source="a_01.bvh"), walker(frames=30, seed=2, source="b_01.bvh")]
+    scores = evaluate_sequences(LIBRARY, clips, seed=0, modes=tuple(MODES))
+    assert [(s.source, s.mode) for s in scores] == [("a_01.bvh", "sequence"), ("a_01.bvh", "per-frame"),
+                                                    ("b_01.bvh", "sequence"), ("b_01.bvh", "per-frame")]
+    summary = summarise(scores)
+    overall = summary["per-frame"]["overall"]
+    a, b = summary["per-frame"]["a_01.bvh"], summary["per-frame"]["b_01.bvh"]
+    assert overall["frames"] == a["frames"] + b["frames"] == 25
+    assert math.isclose(overall["pa_mpjpe_mm"], (10 * a["pa_mpjpe_mm"] + 15 * b["pa_mpjpe_mm"]) / 25)
+    assert math.isclose(overall["flips_per_s"], (9 * a["flips_per_s"] + 14 * b["flips_per_s"]) / 23)
+    assert math.isclose(overall["accel_error_mm"], (8 * a["accel_error_mm"] + 13 * b["accel_error_mm"]) / 21)
+
+
+# ---------------------------------------------------------------- evaluate --sequence
+
+def walking_bvh(path, frames, seed):
+    """A humanoid clip at 60 fps: small random joint rotations, the root walking forward along +Z."""
+    rng = np.random.default_rng(seed)
+    motion = rng.uniform(-15, 15, (frames, channel_count(CMU_HUMANOID)))
+    motion[:, :3] = np.stack([np.zeros(frames), np.full(frames, 95.0), 2.3 * np.arange(frames)], 1)
+    path.write_text(make_bvh_text(CMU_HUMANOID, motion, frame_time=1 / 60))
+    return path
+
+
+def run(*args):
+    proc = subprocess.run([sys.executable, "-m", "core", *map(str, args)], cwd=ROOT, capture_output=True, text=True)
+    return proc.returncode, proc.stdout, proc.stderr
+
+
+def test_evaluate_sequence_end_to_end(tmp_path):
+    lib_clip = walking_bvh(tmp_path / "a_01.bvh", 80, seed=1)
+    test_clip = walking_bvh(tmp_path / "b_01.bvh", 40, seed=2)
+    report = tmp_path / "report.json"
+    code, out, err = run("evaluate", "--library", lib_clip, "--test", test_clip, "--sequence", "--per-frame",
+                         "--seed", "3", "--json", report)
+    assert code == 0, err
+    assert "accel err" in out and "flips/s" in out and "per-frame" in out
+    data = json.loads(report.read_text())
+    assert data["meta"]["sequence"] is True and data["meta"]["modes"] == ["sequence", "per-frame"]
+    for mode in ("sequence", "per-frame"):
+        overall = data["summary"][mode]["overall"]
+        assert overall["frames"] == 20 and overall["failed_share"] == 0.0       # 60 fps -> 30 fps
+        assert 0 < overall["pa_mpjpe_mm"] < 200 and overall["accel_error_mm"] > 0
+    assert len(data["figures"]) == 40 and {f["frame"] for f in data["figures"]} == set(range(20))
+    code, out, err = run("evaluate", "--library", lib_clip, "--test", test_clip, "--sequence", "--frames", "5")
+    assert code == 0, err
+    assert "test: 5 frames" in out
+    for bad in (["--sequence", "--pitch-max", "10"], ["--frames", "5"], ["--per-frame"]):
+        code, _, err = run("evaluate", "--library", lib_clip, "--test", test_clip, *bad)
+        assert code == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err

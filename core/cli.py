@@ -200,7 +200,7 @@ def _evaluate_sequence(args, library, clips, options):
                 "sequence": True, "modes": list(modes), "frames": args.frames, "step": args.step,
                 "feet_on_floor": args.feet_on_floor, "library_postures": len(library), "method": args.method,
                 "with_camera": args.with_camera}
-        write_report(args.json, summary, [f for s in scores for f in s.per_frame], meta,
+        write_report(args.json, summary, [f for s in scores for f in s.frame_scores], meta,
                      _input_files(args.library) + _input_files(args.test))
     return 0
 

@@ -139,7 +139,7 @@ class ShotScore:
     truth_flips_per_s: float
     ms: float                   # the whole shot
     error: str = ""             # the solver's own failure, if it raised
-    per_frame: list = field(default_factory=list)
+    frame_scores: list = field(default_factory=list)   # FrameScore per frame
 
     @property
     def depth_sign_accuracy(self) -> float:
@@ -176,16 +176,16 @@ def score_shot(shot: Shot, library, sequence: SequenceOptions = SequenceOptions(
     if len(outcomes) != len(shot.figures):
         raise RuntimeError(f"solve_shot gave {len(outcomes)} outcomes for {len(shot.figures)} figures")
     est, failed = estimates(outcomes, shot.truth)
-    per_frame = []
+    frames = []
     for t, (e, truth) in enumerate(zip(est, shot.truth)):
         correct, counted = depth_sign_counts(e, truth)
-        per_frame.append(FrameScore(shot.source, mode, t, int(shot.figures[t].root_direction), bool(failed[t]),
-                                    pa_mpjpe_mm(e, truth, shot.height), correct, counted))
+        frames.append(FrameScore(shot.source, mode, t, int(shot.figures[t].root_direction), bool(failed[t]),
+                                 pa_mpjpe_mm(e, truth, shot.height), correct, counted))
     accel, truth_accel = acceleration_errors_mm(est, shot.truth, shot.height)
-    return ShotScore(shot.source, mode, len(est), int(failed.sum()), float(np.mean([f.pa_mpjpe for f in per_frame])),
-                     sum(f.signs_correct for f in per_frame), sum(f.signs_counted for f in per_frame),
+    return ShotScore(shot.source, mode, len(est), int(failed.sum()), float(np.mean([f.pa_mpjpe for f in frames])),
+                     sum(f.signs_correct for f in frames), sum(f.signs_counted for f in frames),
                      accel, truth_accel, spurious_flips_per_second(est, shot.truth, FPS),
-                     true_flips_per_second(shot.truth, FPS), ms, error, per_frame)
+                     true_flips_per_second(shot.truth, FPS), ms, error, frames)
 
 
 def evaluate_clip(clip, library, seed: int = 0, sequence: SequenceOptions = SequenceOptions(), *,

@@ -198,7 +198,7 @@ def test_per_frame_mode_is_scored_as_reconstruct_on_each_figure():
     assert score.mode == "per-frame" and score.frames == 12 and score.failed == 0 and not score.error
     for t in (0, 7):
         alone = reconstruct(shot.figures[t], LIBRARY).joints3d
-        assert math.isclose(score.per_frame[t].pa_mpjpe, pa_mpjpe_mm(alone, shot.truth[t], shot.height))
+        assert math.isclose(score.frame_scores[t].pa_mpjpe, pa_mpjpe_mm(alone, shot.truth[t], shot.height))
     assert 0 < score.pa_mpjpe < 150 and 0 < score.depth_sign_accuracy <= 1
     assert score.accel_error > 0 and score.truth_accel > 0 and score.flips_per_s >= 0
 

@@ -196,11 +196,13 @@ def evaluate_clip(clip, library, seed: int = 0, sequence: SequenceOptions = Sequ
 
 def evaluate_sequences(library, clips, seed: int = 0, modes=("sequence",), *, max_frames: int | None = None,
                        with_camera: bool = False, progress=None, **kwargs) -> list[ShotScore]:
-    """Every clip through the protocol, each mode of MODES on the same figures."""
+    """Every clip through the protocol, each mode on the same figures. modes: names of MODES, or a dict
+    of labels to SequenceOptions (to compare settings)."""
+    modes = modes if isinstance(modes, dict) else {m: MODES[m] for m in modes}
     scores = []
     for n, clip in enumerate(clips, start=1):
         shot = make_shot(clip, seed, max_frames, with_camera)
-        scores += [score_shot(shot, library, MODES[m], mode=m, **kwargs) for m in modes]
+        scores += [score_shot(shot, library, sequence, mode=m, **kwargs) for m, sequence in modes.items()]
         if progress:
             progress(n, len(clips), clip.source)
     return scores

@@ -224,6 +224,8 @@ def test_both_modes_run_on_the_same_figures_and_pool_over_clips():
     assert math.isclose(overall["pa_mpjpe_mm"], (10 * a["pa_mpjpe_mm"] + 15 * b["pa_mpjpe_mm"]) / 25)
     assert math.isclose(overall["flips_per_s"], (9 * a["flips_per_s"] + 14 * b["flips_per_s"]) / 23)
     assert math.isclose(overall["accel_error_mm"], (8 * a["accel_error_mm"] + 13 * b["accel_error_mm"]) / 21)
+    labelled = evaluate_sequences(LIBRARY, clips[:1], seed=0, modes={"mine": SequenceOptions(per_frame=True)})
+    assert labelled[0].mode == "mine" and labelled[0].pa_mpjpe == scores[1].pa_mpjpe
 
 
 # ---------------------------------------------------------------- evaluate --sequence

@@ -15,7 +15,9 @@ view with its noise (draw_view), then the noise of frames 1, 2, ... in order.
 The clip's frames are every (fps / 30)-th frame of the capture (every 2nd at 60 fps, 4th at 120),
 from the first frame after the capture's last jump: a pelvis moving more than JUMP_M (for a person
 of PERSON_HEIGHT) from one captured frame to the next is no motion but a cut (the CC rig's clips
-007_03 to 007_12 open on a rest pose 2 m away from the walk).
+007_03 to 007_12 open on a rest pose 2 m away from the walk). The shot ends before the first frame
+with a joint less than NEAR_M (for a person of PERSON_HEIGHT) in front of the camera: the person walks
+into it, and nothing of them is in the picture (a joint behind the camera has no image at all).
 The shot goes to core.sequence.solve_shot in one call; a failed frame scores as "no answer" (every
 joint at the pelvis, CONTRACT §7).
 """
@@ -40,6 +42,7 @@ from .sequence import SequenceOptions, solve_shot
 
 FPS = 30.0
 JUMP_M = 0.5                # per captured frame, for a person of PERSON_HEIGHT: 15 m/s even at 30 fps
+NEAR_M = 0.5                # the nearest a joint comes to the camera, for a person of PERSON_HEIGHT
 MODES = {"sequence": SequenceOptions(), "per-frame": SequenceOptions(per_frame=True)}
 
 
@@ -92,23 +95,27 @@ def make_shot(clip, seed: int = 0, max_frames: int | None = None, with_camera: b
     focal = focal_length(view, height)
     pelvis = joints[:, J["pelvis"]]
     camera = pelvis[0] + view.distance * camera_direction(facing_angle(joints[0]) + view.theta)
-    figures, truth, views = [], np.empty(joints.shape), np.empty(len(joints))
+    figures, truth, views = [], [], []
     for t, posture in enumerate(joints):
         to_camera = camera - pelvis[t]
+        distance = math.hypot(to_camera[0], to_camera[2])
         pan = math.atan2(to_camera[0], to_camera[2])          # the camera's turn about the vertical
-        truth[t] = (posture - pelvis[t]) @ view_rotation(pan).T
-        views[t] = pan - facing_angle(posture)
+        posed = (posture - pelvis[t]) @ view_rotation(pan).T
+        if np.min(distance - posed[:, 2]) < NEAR_M * height / PERSON_HEIGHT:
+            break                                           # never on frame 0, 3.5 m away or more
+        truth.append(posed)
+        views.append(pan - facing_angle(posture))
         noise = view.noise if t == 0 else rng.normal(0.0, NOISE_PX, size=view.noise.shape)
-        # in the camera's own frame the pelvis is at (0, its height above the camera, -horizontal distance)
-        seen = truth[t] + np.array([0.0, -to_camera[1], 0.0])
-        points = perspective(seen, math.hypot(to_camera[0], to_camera[2]), focal, view.principal) + noise
+        # in the camera's own frame the pelvis is at (0, its height above the camera, -distance)
+        seen = posed + np.array([0.0, -to_camera[1], 0.0])
+        points = perspective(seen, distance, focal, view.principal) + noise
         fig = Figure(name=f"{clip.source}#{int(frames[t])}", points=points,
-                     root_direction=nearest_root_direction(views[t]), width=IMAGE_SIZE, height=IMAGE_SIZE,
+                     root_direction=nearest_root_direction(views[-1]), width=IMAGE_SIZE, height=IMAGE_SIZE,
                      frame=t)
         if with_camera:
             fig.camera = {"focal_px": focal, "principal_point": view.principal.tolist()}
         figures.append(fig)
-    return Shot(clip.source, frames, figures, truth, height, camera, views)
+    return Shot(clip.source, frames[:len(figures)], figures, np.array(truth), height, camera, np.array(views))
 
 
 @dataclass

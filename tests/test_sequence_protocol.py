@@ -265,3 +265,22 @@ def test_evaluate_sequence_end_to_end(tmp_path):
     for bad in (["--sequence", "--pitch-max", "10"], ["--frames", "5"], ["--per-frame"]):
         code, _, err = run("evaluate", "--library", lib_clip, "--test", test_clip, *bad)
         assert code == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_the_shot_ends_where_the_person_walks_into_the_camera():
+    clip = walker(speed=0.0, turn=0.0)
+    camera = make_shot(clip, seed=0).camera                       # placed from frame 0 alone
+    path = camera - clip.joints[0, J["pelvis"]]
+    path[1] = 0.0
+    clip.joints += (np.arange(60) / 59)[:, None, None] * path     # reaching the camera on the last frame
+    shot = make_shot(clip, seed=0)
+    assert np.allclose(shot.camera, camera)
+    n = len(shot.figures)
+    assert 10 < n < 30 and list(shot.frames) == list(range(0, 2 * n, 2)) and len(shot.truth) == n
+
+    def nearest(t):                                               # the joints' depths along the line of sight
+        posture = clip.joints[2 * t]
+        axis = camera - posture[J["pelvis"]]
+        axis[1] = 0.0
+        return np.min((camera - posture) @ (axis / np.linalg.norm(axis)))
+    assert min(nearest(t) for t in range(n)) >= 0.5 > nearest(n)

@@ -1,7 +1,8 @@
 """Settings, on the data they belong to (Rigify's habit).
 
-Scene.posture          the reference photo, its camera, the root direction, the library source,
-                       and (.result) the scene's last reconstruction: saved and undone with it
+Scene.posture          the reference photo (or sequence, or movie), its camera, the root direction, the
+                       library source, the shot's skipped frames, and (.result) the scene's last
+                       reconstruction: saved and undone with it
 Object.posture         per object: what a Posture helper object is (marker, image, IK helper)
                        and, on armatures, the bone mapping, how the torso is shared and whether
                        the rig has the person's proportions
@@ -61,6 +62,10 @@ class POSTURE_PG_segment_bones(bpy.types.PropertyGroup):
                     "(several bones share the segment, e.g. a spine of three bones for the torso)")
 
 
+class POSTURE_PG_frame(bpy.types.PropertyGroup):
+    frame: IntProperty(name="Frame")
+
+
 class POSTURE_PG_candidate(bpy.types.PropertyGroup):
     posture: IntProperty(name="Posture")
     score: FloatProperty(name="Score")
@@ -117,7 +122,8 @@ class POSTURE_PG_object(bpy.types.PropertyGroup):
         ('IK_POLE', "IK Pole", "Feet on the floor: knee pole target"),
     ], default='NONE')
     joint: StringProperty(name="Joint", description="The joint this marker stands for")
-    hidden: BoolProperty(name="Hidden", description="The joint is not visible in the photo")
+    hidden: BoolProperty(name="Hidden", description="The joint is not visible in the photo (keyed per frame "
+                                                    "in a shot)")
     # armatures
     rig_preset: EnumProperty(name="Rig", items=RIG_PRESET_ITEMS, default='AUTO',
                              description="How bones are found for the nine segments")
@@ -141,6 +147,15 @@ class POSTURE_PG_scene(bpy.types.PropertyGroup):
     image: PointerProperty(name="Image", type=bpy.types.Image)
     camera: PointerProperty(name="Reference Camera", type=bpy.types.Object, poll=_is_camera)
     image_object: PointerProperty(name="Image Empty", type=bpy.types.Object)
+    reference_start: IntProperty(name="Reference Start", default=1,
+                                 description="Scene frame showing the first image of the reference sequence or "
+                                             "movie (a figure's frame 0)")
+    reference_frames: IntProperty(name="Reference Frames", default=1, min=1,
+                                  description="How many frames the reference has (1: a still photo)")
+    skipped_frames: CollectionProperty(type=POSTURE_PG_frame)  # frames of the shot without usable markers
+    clip: PointerProperty(name="Tracking Clip", type=bpy.types.MovieClip,
+                          description="The reference as a movie clip, for Blender's tracker")
+    shot_info: StringProperty(name="Shot", description="The last Reconstruct Sequence")
     image_width: IntProperty(name="Width", description="Reference image width in pixels", default=0, min=0)
     image_height: IntProperty(name="Height", description="Reference image height in pixels", default=0, min=0)
     projection: EnumProperty(
@@ -185,7 +200,7 @@ class POSTURE_PG_window(bpy.types.PropertyGroup):
     library_label: StringProperty(name="Library")
 
 
-classes = (POSTURE_PG_path, POSTURE_PG_segment_bones, POSTURE_PG_candidate, POSTURE_PG_depth_sign,
+classes = (POSTURE_PG_path, POSTURE_PG_segment_bones, POSTURE_PG_frame, POSTURE_PG_candidate, POSTURE_PG_depth_sign,
            POSTURE_PG_reference, POSTURE_PG_residual, POSTURE_PG_result, POSTURE_PG_object, POSTURE_PG_scene,
            POSTURE_PG_window)
 

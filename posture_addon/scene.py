@@ -37,6 +37,8 @@ core's library in its frame (Y up, facing +Z, metres): world_to_library.
 from __future__ import annotations
 
 import math
+import os
+import re
 
 import bpy
 import numpy as np
@@ -253,7 +255,38 @@ def place_image_empty(scene, image):
     ob.scale = (1.0, 1.0, 1.0)
     ob.empty_display_size = plane.k * max(plane.width, plane.height)
     ob.hide_select = True
+    follow_scene_frame(ob, scene)
     return ob
+
+
+def sequence_numbers(path) -> tuple[int, int]:
+    """(the number in the file's name, how many files of consecutive numbers follow from it) of a
+    numbered image sequence (frame_0001.png, frame_0002.png, ...); (1, 1) for a name without one."""
+    folder, name = os.path.split(path)
+    m = re.match(r"^(.*?)(\d+)(\.[^.]*)?$", name)
+    if m is None:
+        return 1, 1
+    head, digits, tail = m.group(1), m.group(2), m.group(3) or ""
+    first = int(digits)
+    count = 1
+    while os.path.isfile(os.path.join(folder, f"{head}{first + count:0{len(digits)}d}{tail}")):
+        count += 1
+    return first, count
+
+
+def follow_scene_frame(ob, scene):
+    """An image sequence or movie shows the scene's frame: its first image at
+    Scene.posture.reference_start, for Scene.posture.reference_frames frames."""
+    image, s = ob.data, scene.posture
+    if image is None or image.source not in {'SEQUENCE', 'MOVIE'}:
+        return
+    user = ob.image_user
+    user.frame_start = s.reference_start
+    user.frame_duration = max(1, s.reference_frames)
+    # a sequence's frame n shows the file numbered n + offset: its first file at the first frame
+    user.frame_offset = (sequence_numbers(bpy.path.abspath(image.filepath))[0] - 1
+                         if image.source == 'SEQUENCE' else 0)
+    user.use_auto_refresh = True
 
 
 # ------------------------------------------------------------------ markers
@@ -347,10 +380,11 @@ def root_direction_value(scene):
     return "auto" if rd == 'AUTO' else int(rd)
 
 
-def figure_dict_from_scene(scene, segment_lengths=None, plane: ImagePlane | None = None) -> dict:
+def figure_dict_from_scene(scene, segment_lengths=None, plane: ImagePlane | None = None, points=None) -> dict:
+    """The figure of the markers as they are (or of `points`, (14, 2) pixels: a frame of a shot)."""
     s = scene.posture
     plane = plane or image_plane(scene)
-    points = read_markers(scene, plane)
+    points = read_markers(scene, plane) if points is None else points
     image = {"width": s.image_width, "height": s.image_height}
     if s.image is not None and s.image.filepath:
         image["path"] = bpy.path.abspath(s.image.filepath)

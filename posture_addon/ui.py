@@ -195,5 +195,31 @@ class POSTURE_PT_keying(_Panel, bpy.types.Panel):
         col.operator("posture.save_pose_asset", icon='ASSET_MANAGER')
 
 
+class POSTURE_PT_shot(_Panel, bpy.types.Panel):
+    bl_label = "10. Shot"
+    bl_parent_id = "POSTURE_PT_main"
+    bl_options = {'DEFAULT_CLOSED'}
+
+    def draw(self, context):
+        layout = self.layout
+        scene = context.scene
+        s = scene.posture
+        if s.reference_frames > 1:
+            layout.label(text=f"Reference: {s.reference_frames} frames from frame {s.reference_start}")
+        layout.prop(s, "reference_start")
+        col = layout.column(align=True)
+        col.operator("posture.import_figure_folder", icon='FILE_FOLDER')
+        row = col.row(align=True)
+        row.operator("posture.key_markers", icon='KEY_HLT')
+        skipped = scene.frame_current in {f.frame for f in s.skipped_frames}
+        op = row.operator("posture.skip_frame", text="Use Frame" if skipped else "Skip Frame",
+                          icon='CHECKBOX_HLT' if skipped else 'CHECKBOX_DEHLT')
+        op.skip = not skipped
+        col = layout.column(align=True)
+        col.operator("posture.reconstruct_sequence", icon='RENDER_ANIMATION')
+        if s.shot_info:
+            layout.label(text=s.shot_info)
+
+
 classes = (POSTURE_UL_candidates, POSTURE_PT_main, POSTURE_PT_markers, POSTURE_PT_root, POSTURE_PT_library,
-           POSTURE_PT_armature, POSTURE_PT_reconstruct, POSTURE_PT_feet, POSTURE_PT_keying)
+           POSTURE_PT_armature, POSTURE_PT_reconstruct, POSTURE_PT_feet, POSTURE_PT_keying, POSTURE_PT_shot)

@@ -14,42 +14,62 @@ from ..rigs import resolve_mapping
 from ._base import guarded
 
 
-def import_figure(context, path):
-    scene = context.scene
+def figure_size(scene, fig, path):
+    """The image size the figure's markers go on (the reference's, which the figure must match);
+    BadInput naming `path` before anything changes."""
     s = scene.posture
-    fig = load_figure(path)
     width, height = fig.width, fig.height
     if s.camera is not None and s.image_width > 0:
         if width is not None and (round(width) != s.image_width or round(height or 0) != s.image_height):
             raise BadInput(path, f"the figure is {width:g} x {height or 0:g} px but the reference image is "
                                  f"{s.image_width} x {s.image_height} px")
-        width, height = s.image_width, s.image_height
-    elif width is None or height is None:
+        return s.image_width, s.image_height
+    if width is None or height is None:
         raise BadInput(path, "the figure has no image size and there is no reference image: load the image first")
-    image = None
-    if s.image is None and fig.image_path:
-        candidate = fig.image_path if os.path.isabs(fig.image_path) else os.path.join(
-            os.path.dirname(os.path.abspath(path)), fig.image_path)
-        if os.path.isfile(candidate):
-            try:
-                image = bpy.data.images.load(candidate, check_existing=True)
-            except RuntimeError:
-                image = None
-    # validated: now change the scene
+    return int(round(width)), int(round(height))
+
+
+def _figure_image(scene, fig, path):
+    """The photo a figure names, where the scene has none yet and it can be read (else None)."""
+    if scene.posture.image is not None or not fig.image_path:
+        return None
+    candidate = fig.image_path if os.path.isabs(fig.image_path) else os.path.join(
+        os.path.dirname(os.path.abspath(path)), fig.image_path)
+    if os.path.isfile(candidate):
+        try:
+            return bpy.data.images.load(candidate, check_existing=True)
+        except RuntimeError:
+            return None
+    return None
+
+
+def set_up_reference(scene, fig, path, width, height):
+    """The camera (and photo, where the figure names one) for a figure's markers; fig has passed
+    figure_size, so nothing here fails."""
+    s = scene.posture
+    image = _figure_image(scene, fig, path)
     if fig.camera and s.camera is None:
         s.projection = 'PERSP'
         s.focal_px = fig.camera["focal_px"]
         if fig.camera.get("principal_point"):
             s.use_principal_point = True
             s.principal_point = fig.camera["principal_point"]
-    sc.configure_camera(scene, int(round(width)), int(round(height)))
-    if image is not None and tuple(image.size) == (int(round(width)), int(round(height))):
+    sc.configure_camera(scene, width, height)
+    if image is not None and tuple(image.size) == (width, height):
         s.image = image
     if s.image is not None:
         sc.place_image_empty(scene, s.image)
-    sc.write_markers(scene, fig.points)
     s.root_direction = 'AUTO' if fig.root_direction == "auto" else str(fig.root_direction)
     s.feet_on_floor = bool(fig.feet_on_floor)
+
+
+def import_figure(context, path):
+    scene = context.scene
+    fig = load_figure(path)
+    width, height = figure_size(scene, fig, path)
+    # validated: now change the scene
+    set_up_reference(scene, fig, path, width, height)
+    sc.write_markers(scene, fig.points)
     return f"Imported {os.path.basename(path)}"
 
 

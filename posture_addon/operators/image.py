@@ -1,9 +1,9 @@
-"""Step 1: the reference image and its camera."""
+"""Step 1: the reference image (a photo, an image sequence or a movie) and its camera."""
 
 import os
 
 import bpy
-from bpy.props import EnumProperty, StringProperty
+from bpy.props import BoolProperty, EnumProperty, StringProperty
 from bpy_extras.io_utils import ImportHelper
 
 from ...core.errors import BadInput
@@ -16,8 +16,10 @@ def _check_camera(scene, projection, width, height):
         sc.check_focal(scene.posture.focal_px, width, height)
 
 
-def _load_image(path, scene, projection):
-    """The image, checked (with the camera it will get) before the scene changes."""
+def _load_image(path, scene, projection, sequence=False):
+    """(the image, its width, its height), checked (with the camera it will get) before the scene
+    changes; a movie file loads as a movie, `sequence` makes the file the first of a numbered image
+    sequence (whose size then reads 0 until the image is shown: it is read before)."""
     if not os.path.isfile(path):
         raise BadInput(path, "no such image file")
     before = set(bpy.data.images)
@@ -30,11 +32,22 @@ def _load_image(path, scene, projection):
         if w <= 0 or h <= 0:
             raise BadInput(path, "cannot read the image (unknown format or empty)")
         _check_camera(scene, projection, w, h)
+        if sequence and image.source == 'FILE':
+            image.source = 'SEQUENCE'
     except BadInput:
         if image not in before:
             bpy.data.images.remove(image)
         raise
-    return image
+    return image, w, h
+
+
+def _frames(image, path) -> int:
+    """How many frames the reference has."""
+    if image.source == 'MOVIE':
+        return max(1, image.frame_duration)
+    if image.source == 'SEQUENCE':
+        return sc.sequence_numbers(path)[1]
+    return 1
 
 
 def _reconfigure(scene, width, height):
@@ -61,7 +74,11 @@ class POSTURE_OT_load_image(bpy.types.Operator, ImportHelper):
     bl_label = "Load Reference Image"
     bl_options = {'REGISTER', 'UNDO'}
 
-    filter_glob: StringProperty(default="*.png;*.jpg;*.jpeg;*.tif;*.tiff;*.bmp;*.exr;*.webp", options={'HIDDEN'})
+    filter_glob: StringProperty(default="*.png;*.jpg;*.jpeg;*.tif;*.tiff;*.bmp;*.exr;*.webp;"
+                                        "*.mp4;*.mov;*.avi;*.mkv;*.webm", options={'HIDDEN'})
+    sequence: BoolProperty(name="Image Sequence", default=False,
+                           description="The file is the first of a numbered image sequence (a movie file "
+                                       "needs nothing): the image follows the scene frame")
     projection: EnumProperty(name="Projection", items=[
         ('KEEP', "Keep", "Keep the scene's projection setting"),
         ('ORTHO', "Orthographic", "Scaled orthographic (the paper's model)"),
@@ -72,11 +89,18 @@ class POSTURE_OT_load_image(bpy.types.Operator, ImportHelper):
             path = bpy.path.abspath(self.filepath)
             scene = context.scene
             projection = scene.posture.projection if self.projection == 'KEEP' else self.projection
-            image = _load_image(path, scene, projection)
-            scene.posture.projection = projection
-            scene.posture.image = image
-            _reconfigure(scene, image.size[0], image.size[1])
-            return f"Reference image {image.size[0]} x {image.size[1]} px"
+            image, width, height = _load_image(path, scene, projection, self.sequence)
+            s = scene.posture
+            s.projection = projection
+            s.image = image
+            frames = _frames(image, path)
+            s.reference_frames = frames
+            if frames > 1:     # the scene plays the reference through
+                scene.frame_start, scene.frame_end = s.reference_start, s.reference_start + frames - 1
+            _reconfigure(scene, width, height)
+            kind = {'SEQUENCE': "sequence", 'MOVIE': "movie"}.get(image.source, "image")
+            more = f", {frames} frames from frame {s.reference_start}" if frames > 1 else ""
+            return f"Reference {kind} {width} x {height} px{more}"
         return guarded(self, run)
 
 

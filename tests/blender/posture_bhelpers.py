@@ -199,3 +199,46 @@ def scene_state(context):
                 state[ob.name + "/" + pb.name] = [round(v, 6) for row in pb.matrix_basis for v in row]
                 state[ob.name + "/" + pb.name + "/c"] = len(pb.constraints)
     return state
+
+
+def figure_folder(folder, postures, k, frames=None, hidden=None, skip=()):
+    """One figure file per posture (seen from root direction k) in `folder`: shot_NNN.json with
+    `frame` keys from `frames` (None: no frame key), hidden joints per index ({i: names}), and the
+    indices in `skip` written as skipped frames with no markers."""
+    os.makedirs(folder, exist_ok=True)
+    body = core().body
+    paths = []
+    for i, joints in enumerate(postures):
+        path = os.path.join(str(folder), f"shot_{i:03d}.json")
+        points = project(np.asarray(joints, dtype=float), k)
+        figure_json(path, points, k, hidden=(hidden or {}).get(i, ()))
+        with open(path) as f:
+            data = json.load(f)
+        if frames is not None:
+            data["frame"] = int(frames[i])
+        if i in skip:
+            data["skip"] = True
+            data["joints"] = {n: None for n in body.JOINTS}
+        with open(path, "w") as f:
+            json.dump(data, f)
+        paths.append(path)
+    return paths
+
+
+def key_frames(ob, data_path=None):
+    """{(data_path, index): [frames]} of the keys animating `ob` (its Action, both Blender versions)."""
+    fcurves = load_package().posture_addon.keying.fcurves_of(ob)
+    out = {}
+    for fc in fcurves or ():
+        if data_path is None or fc.data_path == data_path:
+            out[(fc.data_path, fc.array_index)] = [round(k.co[0], 6) for k in fc.keyframe_points]
+    return out
+
+
+def action_state(ob):
+    """The keys of `ob`'s Action as plain numbers, to compare before and after."""
+    fcurves = load_package().posture_addon.keying.fcurves_of(ob)
+    ad = ob.animation_data
+    return {"action": None if ad is None or ad.action is None else ad.action.name,
+            "keys": sorted((fc.data_path, fc.array_index, tuple(round(v, 6) for k in fc.keyframe_points for v in k.co))
+                           for fc in (fcurves or ()))}

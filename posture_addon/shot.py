@@ -1,0 +1,139 @@
+"""A shot in the scene: markers keyed frame by frame, its skipped frames, its figures (issue 10).
+
+Each marker (an empty parented to the reference camera, scene.py) keys its `location` and its
+`posture.hidden` per frame. Locations are keyed LINEAR, so a frame between two keys has its
+markers on the straight line between them, never past them (the artist may change that in the
+Graph Editor); `hidden` is stepped (CONSTANT). A frame's markers are read by evaluating those
+fcurves, in camera-local coordinates, so the scene frame does not change and a panning camera
+carries its markers along.
+
+The shot's frames are those from the first marker key to the last (the keys and the frames
+between them), within the scene's range or a given one. A frame can be skipped: it is listed in
+Scene.posture.skipped_frames (Skip Frame) and goes to core as a skipped figure.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from mathutils import Vector
+
+from ..core.body import JOINTS
+from ..core.errors import BadInput
+from ..core.figure import parse_figure
+from . import keying
+from .scene import ImagePlane, MARKERS, figure_dict_from_scene, marker_depth, marker_objects
+
+HIDDEN = "posture.hidden"
+GROUP = "Posture Marker"
+
+
+def _channel(fcurves, path, index):
+    return None if fcurves is None else fcurves.find(path, index=index)
+
+
+def keyed_frames(scene) -> list[int]:
+    """Every frame at which a marker has a key, sorted."""
+    frames = set()
+    for ob in marker_objects(scene).values():
+        fcurves = keying.fcurves_of(ob)
+        for fc in fcurves or ():
+            if fc.data_path in ("location", HIDDEN):
+                frames.update(int(round(k.co[0])) for k in fc.keyframe_points)
+    return sorted(frames)
+
+
+def shot_frames(scene, start=None, end=None) -> list[int]:
+    """The shot's frames within [start, end] (default the scene's range); BadInput where the
+    markers have no keys there."""
+    keyed = keyed_frames(scene)
+    start = scene.frame_start if start is None else start
+    end = scene.frame_end if end is None else end
+    if not keyed:
+        raise BadInput(MARKERS, "no marker is keyed: key the markers (Key Markers) or import a folder of figures")
+    if end < start:
+        raise BadInput("Frame range", f"ends at {end} before it starts at {start}")
+    frames = list(range(max(start, keyed[0]), min(end, keyed[-1]) + 1))
+    if not frames:
+        raise BadInput(MARKERS, f"no marker is keyed within frames {start} to {end} "
+                                f"(the keys run from {keyed[0]} to {keyed[-1]})")
+    return frames
+
+
+def markers_at(scene, frames, plane: ImagePlane) -> np.ndarray:
+    """(F, 14, 2) pixels of the markers at each frame (NaN where hidden, or no marker)."""
+    frames = list(frames)
+    out = np.full((len(frames), len(JOINTS), 2), np.nan)
+    markers = marker_objects(scene)
+    for j, name in enumerate(JOINTS):
+        ob = markers.get(name)
+        if ob is None:
+            continue
+        fcurves = keying.fcurves_of(ob)
+        loc = [_channel(fcurves, "location", i) for i in range(3)]
+        hid = _channel(fcurves, HIDDEN, 0)
+        for f, frame in enumerate(frames):
+            hidden = hid.evaluate(frame) > 0.5 if hid is not None else ob.posture.hidden
+            if hidden:
+                continue
+            p = Vector([c.evaluate(frame) if c is not None else ob.location[i] for i, c in enumerate(loc)])
+            p = ob.matrix_parent_inverse @ p
+            if ob.parent is not None and ob.parent != plane.camera:
+                p = plane.matrix_inv @ (ob.parent.matrix_world @ p)
+            elif ob.parent is None:
+                p = plane.matrix_inv @ p
+            out[f, j] = plane.local_to_pixels(np.array(p))
+    return out
+
+
+def key_markers(scene, frames, points, plane: ImagePlane):
+    """Key the 14 markers at `frames` from (F, 14, 2) pixels, NaN = hidden on that frame (its
+    location is then not keyed, so it interpolates between its visible frames). The markers
+    must exist (scene.write_markers)."""
+    frames = np.asarray(frames, dtype=np.float64)
+    points = np.asarray(points, dtype=np.float64)
+    markers = marker_objects(scene)
+    depth = marker_depth(plane)
+    for j, name in enumerate(JOINTS):
+        ob = markers[name]
+        keying.ensure_action(ob, ob.name)
+        seen = ~np.isnan(points[:, j, 0])
+        local = plane.pixels_to_local(points[seen, j], depth)
+        for i in range(3):
+            keying.set_keys(ob, "location", i, frames[seen], local[:, i], GROUP)
+        keying.set_keys(ob, HIDDEN, 0, frames, (~seen).astype(np.float64), GROUP, interpolation='CONSTANT')
+
+
+def skipped(scene) -> set[int]:
+    return {f.frame for f in scene.posture.skipped_frames}
+
+
+def set_skipped(scene, frames, skip: bool):
+    """Add `frames` to the skipped frames (skip) or take them out."""
+    listed = scene.posture.skipped_frames
+    frames = set(frames)
+    for i in reversed(range(len(listed))):
+        if listed[i].frame in frames:
+            listed.remove(i)
+    if skip:
+        for f in sorted(frames):
+            listed.add().frame = f
+
+
+def shot_figures(scene, frames, plane: ImagePlane, segment_lengths=None) -> list:
+    """The figure of each frame (core.figure.Figure, `frame` its scene frame), in order: a skipped
+    frame's is marked skip; a frame whose markers core refuses is the one-line reason (a str), as
+    core.sequence takes it."""
+    points = markers_at(scene, frames, plane)
+    skip = skipped(scene)
+    out = []
+    for frame, p in zip(frames, points):
+        where = f"frame {frame}"
+        data = figure_dict_from_scene(scene, segment_lengths, plane, p)
+        data["frame"] = int(frame)
+        if frame in skip:
+            data["skip"] = True
+        try:
+            out.append(parse_figure(data, where))
+        except BadInput as exc:
+            out.append(str(exc))
+    return out

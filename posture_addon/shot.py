@@ -85,22 +85,26 @@ def markers_at(scene, frames, plane: ImagePlane) -> np.ndarray:
     return out
 
 
-def key_markers(scene, frames, points, plane: ImagePlane):
-    """Key the 14 markers at `frames` from (F, 14, 2) pixels, NaN = hidden on that frame (its
-    location is then not keyed, so it interpolates between its visible frames). The markers
-    must exist (scene.write_markers)."""
+def key_marker(ob, frames, points, plane: ImagePlane):
+    """Key one marker at `frames` from (F, 2) pixels, NaN = hidden on that frame (its location is
+    then not keyed, so it interpolates between its visible frames)."""
     frames = np.asarray(frames, dtype=np.float64)
     points = np.asarray(points, dtype=np.float64)
+    keying.ensure_action(ob, ob.name)
+    seen = ~np.isnan(points[:, 0])
+    local = plane.pixels_to_local(points[seen], marker_depth(plane))
+    for i in range(3):
+        keying.set_keys(ob, "location", i, frames[seen], local[:, i], GROUP)
+    keying.set_keys(ob, HIDDEN, 0, frames, (~seen).astype(np.float64), GROUP, interpolation='CONSTANT')
+
+
+def key_markers(scene, frames, points, plane: ImagePlane):
+    """Key the 14 markers at `frames` from (F, 14, 2) pixels (key_marker). The markers must exist
+    (scene.write_markers)."""
     markers = marker_objects(scene)
-    depth = marker_depth(plane)
+    points = np.asarray(points, dtype=np.float64)
     for j, name in enumerate(JOINTS):
-        ob = markers[name]
-        keying.ensure_action(ob, ob.name)
-        seen = ~np.isnan(points[:, j, 0])
-        local = plane.pixels_to_local(points[seen, j], depth)
-        for i in range(3):
-            keying.set_keys(ob, "location", i, frames[seen], local[:, i], GROUP)
-        keying.set_keys(ob, HIDDEN, 0, frames, (~seen).astype(np.float64), GROUP, interpolation='CONSTANT')
+        key_marker(markers[name], frames, points[:, j], plane)
 
 
 def skipped(scene) -> set[int]:

@@ -215,6 +215,7 @@ class POSTURE_PT_shot(_Panel, bpy.types.Panel):
         op = row.operator("posture.skip_frame", text="Use Frame" if skipped else "Skip Frame",
                           icon='CHECKBOX_HLT' if skipped else 'CHECKBOX_DEHLT')
         op.skip = not skipped
+        col.operator("posture.track_markers", icon='TRACKER')
         col = layout.column(align=True)
         col.operator("posture.reconstruct_sequence", icon='RENDER_ANIMATION')
         if s.shot_info:

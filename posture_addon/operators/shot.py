@@ -9,7 +9,7 @@ from bpy.props import BoolProperty, IntProperty, StringProperty
 from ...core.errors import BadInput
 from ...core.figure import load_figure
 from .. import scene as sc
-from .. import shot
+from .. import shot, tracking
 from ._base import guarded
 from .figure_io import figure_size, set_up_reference
 
@@ -116,4 +116,52 @@ class POSTURE_OT_import_figure_folder(bpy.types.Operator):
         return guarded(self, import_figure_folder, context, bpy.path.abspath(self.directory))
 
 
-classes = (POSTURE_OT_key_markers, POSTURE_OT_skip_frame, POSTURE_OT_import_figure_folder)
+def track_markers(context, frame_end=-1, selected_only=False):
+    """Track the visible markers (or the selected ones) from the current frame; key what the tracker
+    followed, and hide a marker from the frame its track was lost on."""
+    scene = context.scene
+    s = scene.posture
+    plane = sc.image_plane(scene)
+    clip = tracking.reference_clip(scene)
+    start = scene.frame_current
+    last = s.reference_start + s.reference_frames - 1
+    end = min(last, scene.frame_end if frame_end < 0 else frame_end)
+    if end <= start:
+        raise BadInput(tracking.WHERE, f"nothing to track after frame {start} (the reference and the range end at {end})")
+    markers = sc.marker_objects(scene)
+    points = sc.read_markers(scene, plane)
+    anchors = {j: points[i] for i, j in enumerate(sc.JOINTS)
+               if not np.isnan(points[i][0]) and (not selected_only or markers[j].select_get())}
+    if not anchors:
+        raise BadInput(tracking.WHERE, "no visible marker to track" + (" is selected" if selected_only else ""))
+    followed = tracking.track_forward(context, clip, anchors, start, end)
+    frames = np.arange(start, end + 1)
+    lost_notes = []
+    for joint, (done, uv, lost) in followed.items():
+        track = np.full((len(frames), 2), np.nan)
+        track[0] = anchors[joint]
+        if done:
+            track[1:1 + len(done)] = uv
+        shot.key_marker(markers[joint], frames, track, plane)   # past the loss: hidden
+        if lost is not None:
+            lost_notes.append(f"{joint.replace('_', ' ')} at frame {lost}")
+    note = f"; lost (hidden from there): {', '.join(lost_notes)}" if lost_notes else ""
+    return f"Tracked {len(anchors) - len(lost_notes)} of {len(anchors)} markers from frame {start} to {end}{note}"
+
+
+class POSTURE_OT_track_markers(bpy.types.Operator):
+    """Carry the markers forward from the current frame with Blender's tracker and key them (a
+    drifting marker: move it on that frame and track again from there)"""
+    bl_idname = "posture.track_markers"
+    bl_label = "Track Markers"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    frame_end: IntProperty(name="End", default=-1, description="Last frame to track to (-1: the scene's end)")
+    selected_only: BoolProperty(name="Selected Only", default=False,
+                                description="Track only the selected markers (the others keep their keys)")
+
+    def execute(self, context):
+        return guarded(self, track_markers, context, self.frame_end, self.selected_only)
+
+
+classes = (POSTURE_OT_key_markers, POSTURE_OT_skip_frame, POSTURE_OT_import_figure_folder, POSTURE_OT_track_markers)

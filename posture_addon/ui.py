@@ -218,6 +218,7 @@ class POSTURE_PT_shot(_Panel, bpy.types.Panel):
         col.operator("posture.track_markers", icon='TRACKER')
         col = layout.column(align=True)
         col.operator("posture.reconstruct_sequence", icon='RENDER_ANIMATION')
+        col.operator("posture.export_bvh", icon='EXPORT')
         if s.shot_info:
             layout.label(text=s.shot_info)
 

@@ -1,6 +1,7 @@
 """The operators, one module per step of the artist's path (issue 4; a shot's: issue 10)."""
 
-from . import feet, figure_io, image, keying, library, markers, reconstruct, rig, shot, shot_reconstruct
+from . import (bvh_export, feet, figure_io, image, keying, library, markers, reconstruct, rig, shot,
+               shot_reconstruct)
 
 classes = (*image.classes, *markers.classes, *figure_io.classes, *shot.classes, *library.classes, *rig.classes,
-           *reconstruct.classes, *shot_reconstruct.classes, *feet.classes, *keying.classes)
+           *reconstruct.classes, *shot_reconstruct.classes, *feet.classes, *keying.classes, *bvh_export.classes)

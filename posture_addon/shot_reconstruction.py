@@ -6,8 +6,8 @@ runs it to the end), and cancelling it drops the generator before anything is wr
 poses the armature frame by frame as Reconstruct does (reconstruction.write: the rig takes the
 directions, its placement is fitted to that frame's markers) and keys the mapped bones and the
 object's placement in bulk (keying.set_channel_keys) into the armature's Action (a new one where it
-has none). A frame core gives no pose (skipped, or markers it refuses) gets no key: the Action
-interpolates it. Feet on the floor is core's, for the whole shot (Scene.posture.feet_on_floor).
+has none). A frame without markers to place the rig by (skipped, or markers core refuses) or without
+a pose from core gets no key: the Action interpolates it. Feet on the floor is core's, for the whole shot (Scene.posture.feet_on_floor).
 """
 
 from __future__ import annotations
@@ -90,8 +90,14 @@ def write(context, shot_plan: ShotPlan, outcomes) -> str:
     ob = plan.armature
     if ob.name not in scene.objects:
         raise BadInput(WHERE, f"the armature {ob.name!r} is gone")
-    solved = [(f, fig, r) for f, fig, r in zip(shot_plan.frames, shot_plan.figures, outcomes) if isinstance(r, Result)]
-    failed = [(f, r) for f, r in zip(shot_plan.frames, outcomes) if not isinstance(r, Result)]
+    solved, failed = [], []
+    for frame, fig, outcome in zip(shot_plan.frames, shot_plan.figures, outcomes):
+        if isinstance(fig, str) or fig.skip or not isinstance(outcome, Result):
+            # no markers to place the rig by (or no pose): the Action interpolates the frame
+            why = fig if isinstance(fig, str) else "skipped" if fig.skip else outcome
+            failed.append((frame, why))
+        else:
+            solved.append((frame, fig, outcome))
     if not solved:
         f, why = failed[0]
         raise BadInput(WHERE, f"no frame has a pose (frame {f}: {why})")

@@ -54,7 +54,6 @@ def test_export_bvh_round_trips(clean, tmp_path, library):
 
 
 def test_export_bvh_without_keys_is_refused(clean, tmp_path):
-    ctx = clean
     bpy.ops.posture.create_mannequin()
     with pytest.raises(RuntimeError, match="has no keys"):
         bpy.ops.posture.export_bvh(filepath=str(tmp_path / "none.bvh"))

@@ -47,6 +47,41 @@ def test_image_sequence_follows_the_scene_frame(clean, tmp_path):
     assert (ctx.scene.frame_start, ctx.scene.frame_end) == (1, 7)
 
 
+def movie(folder, frames=6, width=64, height=48):
+    """A small movie file rendered by Blender (Workbench, an empty scene) through its FFMPEG output."""
+    scene = bpy.context.scene
+    cam = bpy.data.objects.new("movie camera", bpy.data.cameras.new("movie camera"))
+    scene.collection.objects.link(cam)
+    scene.camera = cam
+    r = scene.render
+    r.engine = 'BLENDER_WORKBENCH'
+    r.resolution_x, r.resolution_y, r.resolution_percentage = width, height, 100
+    if hasattr(r.image_settings, "media_type"):      # Blender 5 names still and movie outputs apart
+        r.image_settings.media_type = 'VIDEO'
+    r.image_settings.file_format = 'FFMPEG'
+    r.ffmpeg.format, r.ffmpeg.codec = 'AVI', 'MPEG4'
+    scene.frame_start, scene.frame_end = 1, frames
+    r.filepath = os.path.join(str(folder), "movie")
+    bpy.ops.render.render(animation=True)
+    return os.path.join(str(folder), next(n for n in os.listdir(str(folder)) if n.endswith(".avi")))
+
+
+def test_movie_reference_follows_the_scene_frame(clean, tmp_path):
+    pa = h.load_package().posture_addon
+    path = movie(tmp_path)
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    ctx = bpy.context
+    s = ctx.scene.posture
+    s.reference_start = 3
+    assert bpy.ops.posture.load_image(filepath=path) == {'FINISHED'}
+    ob = s.image_object
+    assert s.image.source == 'MOVIE' and s.reference_frames == 6 and (s.image_width, s.image_height) == (64, 48)
+    assert (ob.image_user.frame_start, ob.image_user.frame_duration) == (3, 6) and ob.image_user.use_auto_refresh
+    assert (ctx.scene.frame_start, ctx.scene.frame_end) == (3, 8)
+    clip = pa.tracking.reference_clip(ctx.scene)
+    assert clip.frame_duration == 6 and clip.frame_start == 3 and s.clip == clip
+
+
 def test_folder_of_figures_keyed_per_frame_and_interpolated_between(clean, tmp_path, library):
     ctx = clean
     pa = h.load_package().posture_addon
@@ -163,23 +198,32 @@ def test_reconstruct_sequence_keys_an_action(clean, tmp_path, library):
     assert len(frames) == channels
     # frame 4 has markers interpolated between keys: posed and keyed; the skipped frame 5 is not
     assert all(f == [1, 2, 3, 4, 6] for f in frames.values()), frames
-    assert "skipped" in ctx.scene.posture.shot_info and "frame 5" in ctx.scene.posture.shot_info
+    assert "frame 5: skipped" in ctx.scene.posture.shot_info
+    # invoked (as the panel's button does) in background mode, it runs to the end as well
+    assert bpy.ops.posture.reconstruct_sequence('INVOKE_DEFAULT') == {'FINISHED'}
+    assert _mapped_fcurve_frames(ob, mapping) == frames
 
 
-def test_per_frame_sequence_poses_each_frame_as_reconstruct(clean, tmp_path, library):
+def test_per_frame_sequence_poses_each_frame_as_reconstruct_before_a_panning_camera(clean, tmp_path, library):
     ctx = clean
     pkg = h.load_package()
     pa = pkg.posture_addon
     body = pkg.core.body
     shot_scene(ctx, tmp_path, library, indices=(3, 7, 11))
+    scene = ctx.scene
+    # a panning camera: its markers (parented to it) pan with it, the rig must follow them
+    cam = scene.posture.camera
+    cam.keyframe_insert("location", frame=1)
+    cam.location.x += 0.4
+    cam.location.z -= 0.2
+    cam.keyframe_insert("location", frame=3)
     bpy.ops.posture.create_mannequin()
-    ob = ctx.scene.posture.armature
+    ob = scene.posture.armature
     assert bpy.ops.posture.reconstruct_sequence(per_frame=True) == {'FINISHED'}
     mapping = pa.rigs.resolve_mapping(ob)
-    scene = ctx.scene
-    plane = pa.scene.image_plane(scene)
     for frame in (1, 2, 3):
         scene.frame_set(frame)
+        plane = pa.scene.image_plane(scene)
         fig = pa.scene.figure_from_scene(scene, None, plane)
         want = pkg.core.reconstruct.reconstruct(fig, library, top_k=scene.posture.top_k,
                                                 options=pa.reconstruction.OPTIONS)

@@ -41,6 +41,15 @@ RIG_PRESET_ITEMS = [
 ]
 
 
+def _reference_start_changed(self, context):
+    """The reference (its image empty, its tracking clip) starts at the new frame."""
+    from .scene import follow_scene_frame
+    if self.image_object is not None and self.image_object.data is not None:
+        follow_scene_frame(self.image_object, self.id_data)
+    if self.clip is not None:
+        self.clip.frame_start = self.reference_start
+
+
 def _is_camera(self, ob):
     return ob.type == 'CAMERA'
 
@@ -147,7 +156,7 @@ class POSTURE_PG_scene(bpy.types.PropertyGroup):
     image: PointerProperty(name="Image", type=bpy.types.Image)
     camera: PointerProperty(name="Reference Camera", type=bpy.types.Object, poll=_is_camera)
     image_object: PointerProperty(name="Image Empty", type=bpy.types.Object)
-    reference_start: IntProperty(name="Reference Start", default=1,
+    reference_start: IntProperty(name="Reference Start", default=1, update=_reference_start_changed,
                                  description="Scene frame showing the first image of the reference sequence or "
                                              "movie (a figure's frame 0)")
     reference_frames: IntProperty(name="Reference Frames", default=1, min=1,

@@ -21,7 +21,7 @@ from ..core.body import JOINTS
 from ..core.errors import BadInput
 from ..core.figure import parse_figure
 from . import keying
-from .scene import ImagePlane, MARKERS, figure_dict_from_scene, marker_depth, marker_objects
+from .scene import ImagePlane, MARKERS, figure_dict_from_scene, marker_depth, marker_objects, read_markers
 
 HIDDEN = "posture.hidden"
 GROUP = "Posture Marker"
@@ -105,6 +105,13 @@ def key_markers(scene, frames, points, plane: ImagePlane):
     points = np.asarray(points, dtype=np.float64)
     for j, name in enumerate(JOINTS):
         key_marker(markers[name], frames, points[:, j], plane)
+
+
+def key_if_shot(scene, plane: ImagePlane):
+    """Markers placed or swapped on a frame of a shot (markers already keyed) are keyed there, or a
+    change of frame would put them back."""
+    if keyed_frames(scene):
+        key_markers(scene, [scene.frame_current], read_markers(scene, plane)[None], plane)
 
 
 def skipped(scene) -> set[int]:

@@ -57,6 +57,8 @@ def set_up_reference(scene, fig, path, width, height):
     sc.configure_camera(scene, width, height)
     if image is not None and tuple(image.size) == (width, height):
         s.image = image
+        if image.source == 'MOVIE':         # a detector's figures name the movie they come from
+            s.reference_frames = max(1, image.frame_duration)
     if s.image is not None:
         sc.place_image_empty(scene, s.image)
     s.root_direction = 'AUTO' if fig.root_direction == "auto" else str(fig.root_direction)

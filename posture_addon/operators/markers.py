@@ -6,6 +6,7 @@ import numpy as np
 from ...core.body import JOINTS
 from ...core.errors import BadInput
 from .. import scene as sc
+from .. import shot
 from ._base import guarded
 
 
@@ -138,6 +139,7 @@ class POSTURE_OT_place_markers(bpy.types.Operator):
             return {'RUNNING_MODAL'}
         sc.write_markers(scene, self.state.points, plane)
         if self.state.done:
+            shot.key_if_shot(scene, plane)
             self._finish(context)
             return {'FINISHED'}
         self._set_prompt(context)
@@ -168,6 +170,7 @@ class POSTURE_OT_swap_left_right(bpy.types.Operator):
             plane = sc.image_plane(scene)
             points = sc.read_markers(scene, plane)
             sc.write_markers(scene, sc.swapped(points), plane)
+            shot.key_if_shot(scene, plane)
             return "Swapped left and right markers"
         return guarded(self, run)
 

@@ -80,6 +80,8 @@ def test_movie_reference_follows_the_scene_frame(clean, tmp_path):
     assert (ctx.scene.frame_start, ctx.scene.frame_end) == (3, 8)
     clip = pa.tracking.reference_clip(ctx.scene)
     assert clip.frame_duration == 6 and clip.frame_start == 3 and s.clip == clip
+    s.reference_start = 10           # the reference moves with its start
+    assert ob.image_user.frame_start == 10 and clip.frame_start == 10
 
 
 def test_folder_of_figures_keyed_per_frame_and_interpolated_between(clean, tmp_path, library):
@@ -139,6 +141,13 @@ def test_key_markers_and_skip_frame(clean, tmp_path, library):
     assert pa.shot.keyed_frames(scene) == [1, 2, 6]
     assert np.allclose(pa.shot.markers_at(scene, [6], plane)[0, pa.shot.JOINTS.index("right_knee")],
                        before[pa.shot.JOINTS.index("right_knee")] + (12.0, -5.0), atol=1e-3)
+    # on a shot's frame, Swap Left/Right keys what it swapped there
+    keyed = pa.shot.markers_at(scene, [6], plane)[0]
+    assert bpy.ops.posture.swap_left_right() == {'FINISHED'}
+    scene.frame_set(5)
+    scene.frame_set(6)
+    assert np.allclose(pa.shot.markers_at(scene, [6], plane)[0], pa.scene.swapped(keyed), atol=1e-3)
+    assert bpy.ops.posture.swap_left_right() == {'FINISHED'}
     assert bpy.ops.posture.skip_frame(frame=2) == {'FINISHED'}
     assert pa.shot.skipped(scene) == {2}
     figures = pa.shot.shot_figures(scene, pa.shot.shot_frames(scene), plane)

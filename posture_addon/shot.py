@@ -146,5 +146,5 @@ def shot_figures(scene, frames, plane: ImagePlane, segment_lengths=None) -> list
         try:
             out.append(parse_figure(data, where))
         except BadInput as exc:
-            out.append(str(exc))
+            out.append(exc.problem)     # the report names the frame
     return out

@@ -198,6 +198,9 @@ def test_reconstruct_sequence_keys_an_action(clean, tmp_path, library):
     pa = pkg.posture_addon
     shot_scene(ctx, tmp_path, library, indices=(3, 7, 11, 19, 23), frames=[0, 1, 2, 4, 5], skip=(3,))
     assert pa.shot.skipped(ctx.scene) == {5}
+    # frame 2's pelvis hidden (until the next key, frame 3): markers core refuses
+    plane = pa.scene.image_plane(ctx.scene)
+    pa.shot.key_marker(pa.scene.marker_objects(ctx.scene)["pelvis"], [2], [[np.nan, np.nan]], plane)
     bpy.ops.posture.create_mannequin()
     ob = ctx.scene.posture.armature
     assert bpy.ops.posture.reconstruct_sequence() == {'FINISHED'}
@@ -205,21 +208,24 @@ def test_reconstruct_sequence_keys_an_action(clean, tmp_path, library):
     frames = _mapped_fcurve_frames(ob, mapping)
     channels = len(pa.keying.pose_channels(ob, mapping.bones())) + len(pa.keying.object_channels(ob))
     assert len(frames) == channels
-    # frame 4 has markers interpolated between keys: posed and keyed; the skipped frame 5 is not
-    assert all(f == [1, 2, 3, 4, 6] for f in frames.values()), frames
-    assert "frame 5: skipped" in ctx.scene.posture.shot_info
+    # frame 4 has markers interpolated between keys: posed and keyed; frames 2 and 5 are not
+    assert all(f == [1, 3, 4, 6] for f in frames.values()), frames
+    info = ctx.scene.posture.shot_info
+    assert "frame 5: skipped" in info and "frame 2: the pelvis must be visible" in info, info
     # invoked (as the panel's button does) in background mode, it runs to the end as well
     assert bpy.ops.posture.reconstruct_sequence('INVOKE_DEFAULT') == {'FINISHED'}
     assert _mapped_fcurve_frames(ob, mapping) == frames
 
 
-def test_per_frame_sequence_poses_each_frame_as_reconstruct_before_a_panning_camera(clean, tmp_path, library):
+@pytest.mark.parametrize("feet", [False, True])
+def test_per_frame_sequence_poses_each_frame_as_reconstruct_before_a_panning_camera(clean, tmp_path, library, feet):
     ctx = clean
     pkg = h.load_package()
     pa = pkg.posture_addon
     body = pkg.core.body
     shot_scene(ctx, tmp_path, library, indices=(3, 7, 11))
     scene = ctx.scene
+    scene.posture.feet_on_floor = feet          # core's, for the whole shot
     # a panning camera: its markers (parented to it) pan with it, the rig must follow them
     cam = scene.posture.camera
     cam.keyframe_insert("location", frame=1)
@@ -234,16 +240,18 @@ def test_per_frame_sequence_poses_each_frame_as_reconstruct_before_a_panning_cam
         scene.frame_set(frame)
         plane = pa.scene.image_plane(scene)
         fig = pa.scene.figure_from_scene(scene, None, plane)
-        want = pkg.core.reconstruct.reconstruct(fig, library, top_k=scene.posture.top_k,
+        want = pkg.core.reconstruct.reconstruct(fig, library, top_k=scene.posture.top_k, feet_on_floor=feet,
                                                 options=pa.reconstruction.OPTIONS)
+        assert (want.floor is not None) == feet
         R = plane.rotation()
         for name, p, c in body.SEGMENTS:
             v = want.joints3d[body.JOINT_INDEX[c]] - want.joints3d[body.JOINT_INDEX[p]]
             got = bone_world_dir(ob, mapping.segments[name][0])
             assert np.allclose(got, R @ (v / np.linalg.norm(v)), atol=1e-3), (frame, name)
-        # and the rig stands on that frame's markers
+        # and the rig stands on that frame's markers (the camera pans ~50 px a frame; feet on the
+        # floor move the legs off their markers a little)
         pixels = np.array([plane.world_to_pixels(q) for q in pa.pose.posed_joints(ob, mapping)])
-        assert np.nanmean(np.hypot(*(pixels - fig.points).T)) < 5.0
+        assert np.nanmean(np.hypot(*(pixels - fig.points).T)) < (15.0 if feet else 5.0)
 
 
 def test_cancel_leaves_the_armature_and_its_action_unchanged(clean, tmp_path, library):

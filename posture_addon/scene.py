@@ -306,6 +306,26 @@ def marker_local(ob, plane: ImagePlane) -> np.ndarray:
     return np.array(plane.matrix_inv @ ob.matrix_world.translation)
 
 
+def _marker_to_local(ob, plane: ImagePlane) -> np.ndarray:
+    """4x4: a marker's `location` -> camera local (through its parent, when not the camera)."""
+    m = ob.matrix_parent_inverse
+    if ob.parent != plane.camera:
+        m = plane.matrix_inv @ (ob.parent.matrix_world @ m if ob.parent is not None else m)
+    return np.array(m)
+
+
+def marker_locations_to_pixels(ob, locations, plane: ImagePlane) -> np.ndarray:
+    """(F, 2) pixels of a marker at (F, 3) values of its `location` (its keys on F frames)."""
+    m = _marker_to_local(ob, plane)
+    return plane.local_to_pixels(np.asarray(locations, dtype=np.float64) @ m[:3, :3].T + m[:3, 3])
+
+
+def pixels_to_marker_locations(ob, uv, plane: ImagePlane) -> np.ndarray:
+    """(F, 3) values of a marker's `location` that put it on (F, 2) pixels, just before the photo."""
+    m = np.linalg.inv(_marker_to_local(ob, plane))
+    return plane.pixels_to_local(uv, marker_depth(plane)) @ m[:3, :3].T + m[:3, 3]
+
+
 def read_markers(scene, plane: ImagePlane | None = None, require_all=True):
     """(14, 2) pixels (NaN where hidden) from the markers; BadInput for missing ones."""
     plane = plane or image_plane(scene)

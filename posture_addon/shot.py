@@ -4,8 +4,8 @@ Each marker (an empty parented to the reference camera, scene.py) keys its `loca
 `posture.hidden` per frame. Locations are keyed LINEAR, so a frame between two keys has its
 markers on the straight line between them, never past them (the artist may change that in the
 Graph Editor); `hidden` is stepped (CONSTANT). A frame's markers are read by evaluating those
-fcurves, in camera-local coordinates, so the scene frame does not change and a panning camera
-carries its markers along.
+fcurves (scene.py converts a marker's `location` to pixels through the camera), so the scene
+frame does not change, and a panning camera carries its markers along.
 
 The shot's frames are those from the first marker key to the last (the keys and the frames
 between them), within the scene's range or a given one. A frame can be skipped: it is listed in
@@ -15,13 +15,13 @@ Scene.posture.skipped_frames (Skip Frame) and goes to core as a skipped figure.
 from __future__ import annotations
 
 import numpy as np
-from mathutils import Vector
 
 from ..core.body import JOINTS
 from ..core.errors import BadInput
 from ..core.figure import parse_figure
 from . import keying
-from .scene import ImagePlane, MARKERS, figure_dict_from_scene, marker_depth, marker_objects, read_markers
+from .scene import (MARKERS, ImagePlane, figure_dict_from_scene, marker_locations_to_pixels, marker_objects,
+                    pixels_to_marker_locations, read_markers)
 
 HIDDEN = "posture.hidden"
 GROUP = "Posture Marker"
@@ -71,17 +71,11 @@ def markers_at(scene, frames, plane: ImagePlane) -> np.ndarray:
         fcurves = keying.fcurves_of(ob)
         loc = [_channel(fcurves, "location", i) for i in range(3)]
         hid = _channel(fcurves, HIDDEN, 0)
-        for f, frame in enumerate(frames):
-            hidden = hid.evaluate(frame) > 0.5 if hid is not None else ob.posture.hidden
-            if hidden:
-                continue
-            p = Vector([c.evaluate(frame) if c is not None else ob.location[i] for i, c in enumerate(loc)])
-            p = ob.matrix_parent_inverse @ p
-            if ob.parent is not None and ob.parent != plane.camera:
-                p = plane.matrix_inv @ (ob.parent.matrix_world @ p)
-            elif ob.parent is None:
-                p = plane.matrix_inv @ p
-            out[f, j] = plane.local_to_pixels(np.array(p))
+        locations = np.array([[c.evaluate(f) if c is not None else ob.location[i] for i, c in enumerate(loc)]
+                              for f in frames])
+        hidden = np.array([hid.evaluate(f) > 0.5 if hid is not None else ob.posture.hidden for f in frames])
+        pixels = marker_locations_to_pixels(ob, locations, plane)
+        out[~hidden, j] = pixels[~hidden]
     return out
 
 
@@ -92,9 +86,9 @@ def key_marker(ob, frames, points, plane: ImagePlane):
     points = np.asarray(points, dtype=np.float64)
     keying.ensure_action(ob, ob.name)
     seen = ~np.isnan(points[:, 0])
-    local = plane.pixels_to_local(points[seen], marker_depth(plane))
+    locations = pixels_to_marker_locations(ob, points[seen], plane)
     for i in range(3):
-        keying.set_keys(ob, "location", i, frames[seen], local[:, i], GROUP)
+        keying.set_keys(ob, "location", i, frames[seen], locations[:, i], GROUP)
     keying.set_keys(ob, HIDDEN, 0, frames, (~seen).astype(np.float64), GROUP, interpolation='CONSTANT')
 
 

@@ -37,6 +37,8 @@ core's library in its frame (Y up, facing +Z, metres): world_to_library.
 from __future__ import annotations
 
 import math
+import os
+import re
 
 import bpy
 import numpy as np
@@ -253,7 +255,38 @@ def place_image_empty(scene, image):
     ob.scale = (1.0, 1.0, 1.0)
     ob.empty_display_size = plane.k * max(plane.width, plane.height)
     ob.hide_select = True
+    follow_scene_frame(ob, scene)
     return ob
+
+
+def sequence_numbers(path) -> tuple[int, int]:
+    """(the number in the file's name, how many files of consecutive numbers follow from it) of a
+    numbered image sequence (frame_0001.png, frame_0002.png, ...); (1, 1) for a name without one."""
+    folder, name = os.path.split(path)
+    m = re.match(r"^(.*?)(\d+)(\.[^.]*)?$", name)
+    if m is None:
+        return 1, 1
+    head, digits, tail = m.group(1), m.group(2), m.group(3) or ""
+    first = int(digits)
+    count = 1
+    while os.path.isfile(os.path.join(folder, f"{head}{first + count:0{len(digits)}d}{tail}")):
+        count += 1
+    return first, count
+
+
+def follow_scene_frame(ob, scene):
+    """An image sequence or movie shows the scene's frame: its first image at
+    Scene.posture.reference_start, for Scene.posture.reference_frames frames."""
+    image, s = ob.data, scene.posture
+    if image is None or image.source not in {'SEQUENCE', 'MOVIE'}:
+        return
+    user = ob.image_user
+    user.frame_start = s.reference_start
+    user.frame_duration = max(1, s.reference_frames)
+    # a sequence's frame n shows the file numbered n + offset: its first file at the first frame
+    user.frame_offset = (sequence_numbers(bpy.path.abspath(image.filepath))[0] - 1
+                         if image.source == 'SEQUENCE' else 0)
+    user.use_auto_refresh = True
 
 
 # ------------------------------------------------------------------ markers
@@ -271,6 +304,26 @@ def marker_local(ob, plane: ImagePlane) -> np.ndarray:
     if ob.parent == plane.camera:
         return np.array((ob.matrix_parent_inverse @ ob.matrix_basis).translation)
     return np.array(plane.matrix_inv @ ob.matrix_world.translation)
+
+
+def _marker_to_local(ob, plane: ImagePlane) -> np.ndarray:
+    """4x4: a marker's `location` -> camera local (through its parent, when not the camera)."""
+    m = ob.matrix_parent_inverse
+    if ob.parent != plane.camera:
+        m = plane.matrix_inv @ (ob.parent.matrix_world @ m if ob.parent is not None else m)
+    return np.array(m)
+
+
+def marker_locations_to_pixels(ob, locations, plane: ImagePlane) -> np.ndarray:
+    """(F, 2) pixels of a marker at (F, 3) values of its `location` (its keys on F frames)."""
+    m = _marker_to_local(ob, plane)
+    return plane.local_to_pixels(np.asarray(locations, dtype=np.float64) @ m[:3, :3].T + m[:3, 3])
+
+
+def pixels_to_marker_locations(ob, uv, plane: ImagePlane) -> np.ndarray:
+    """(F, 3) values of a marker's `location` that put it on (F, 2) pixels, just before the photo."""
+    m = np.linalg.inv(_marker_to_local(ob, plane))
+    return plane.pixels_to_local(uv, marker_depth(plane)) @ m[:3, :3].T + m[:3, 3]
 
 
 def read_markers(scene, plane: ImagePlane | None = None, require_all=True):
@@ -347,10 +400,11 @@ def root_direction_value(scene):
     return "auto" if rd == 'AUTO' else int(rd)
 
 
-def figure_dict_from_scene(scene, segment_lengths=None, plane: ImagePlane | None = None) -> dict:
+def figure_dict_from_scene(scene, segment_lengths=None, plane: ImagePlane | None = None, points=None) -> dict:
+    """The figure of the markers as they are (or of `points`, (14, 2) pixels: a frame of a shot)."""
     s = scene.posture
     plane = plane or image_plane(scene)
-    points = read_markers(scene, plane)
+    points = read_markers(scene, plane) if points is None else points
     image = {"width": s.image_width, "height": s.image_height}
     if s.image is not None and s.image.filepath:
         image["path"] = bpy.path.abspath(s.image.filepath)

@@ -1,4 +1,4 @@
-"""The command line of CONTRACT §6: build-library, reconstruct, evaluate.
+"""The command line of CONTRACT §6: build-library, reconstruct, evaluate, detect.
 
 Exit status 0 on success, 2 on bad input (one line on stderr naming the file
 and the problem), 1 on an internal failure. Output files are written
@@ -172,6 +172,13 @@ def cmd_evaluate(args):
     return 0
 
 
+def cmd_detect(args):
+    """Joint markers found by the optional 2D pose detector (core.detect), one figure per image or frame."""
+    from .detect import detect_files
+
+    return detect_files(args.inputs, args.output, box=args.box, every=args.every, progress=Progress("detect"))
+
+
 def cmd_demo(args):
     """Reconstruct a small figure made on the spot against the built-in library (the quick check)."""
     from .figure import parse_figure
@@ -275,6 +282,17 @@ def build_parser() -> argparse.ArgumentParser:
                    help="tilt each camera by a pitch drawn in [-min(5, DEG), DEG] degrees, positive looking down "
                         "(15: the tilted case of CONTRACT 7.1)")
     p.set_defaults(run=cmd_evaluate)
+
+    p = sub.add_parser("detect", help="find the 14 joint markers on images and movie frames "
+                                      "(the optional 2D pose detector: make setup-detect)")
+    p.add_argument("inputs", nargs="+", metavar="IMAGE_OR_MOVIE", help="images, movies, or folders of them")
+    p.add_argument("-o", "--output", required=True, metavar="OUT_DIR",
+                   help="the folder for the posture-figure/1 files (created if missing)")
+    p.add_argument("--box", nargs=4, type=_finite, metavar=("X0", "Y0", "X1", "Y1"),
+                   help="the person inside this pixel box (default: the most prominent person); in a movie, "
+                        "on the first frame, then the person of the previous frame")
+    p.add_argument("--every", type=_count, default=1, help="a movie's every N-th frame (default 1)")
+    p.set_defaults(run=cmd_detect)
 
     p = sub.add_parser("demo", help="reconstruct a sample figure against the built-in library")
     p.set_defaults(run=cmd_demo)

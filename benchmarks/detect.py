@@ -96,10 +96,10 @@ def _name(label: str) -> str:
 def load_people(photos, sets=None) -> list[Person]:
     """The labelled people of the photos' data sets with at least 8 of the 14 joints labelled."""
     photos, people = Path(photos), []
-    for folder, annotations, prefix in SETS:
+    for folder, labels, prefix in SETS:
         if sets is not None and folder not in sets:
             continue
-        data = json.loads((photos / folder / annotations).read_text())
+        data = json.loads((photos / folder / labels).read_text())
         names = [_name(n) for n in data["categories"][0]["keypoints"]]
         images = {im["id"]: im for im in data["images"]}
         for ann in data["annotations"]:
@@ -208,15 +208,17 @@ def evaluate_photos(photos, sheets=None):
                 auto = reconstruction(labelled_figure(person, "auto"), library, person.label)
                 same = reconstruction(labelled_figure(person, with_box["root_direction"]), library, person.label)
                 mine = reconstruction(with_box, library, person.label)
+                sure = reconstruction({**with_box, "confidence": None}, library, person.label)
                 mp3d = world_joints(found_box) if found_box.world is not None else None
                 row["k"] = (with_box["root_direction"], getattr(auto, "root_direction", None))
-                if all(not isinstance(r, str) for r in (auto, same, mine)):
+                if all(not isinstance(r, str) for r in (auto, same, mine, sure)):
                     row["angles"] = (segment_angle_error_deg(mine.joints3d, auto.joints3d),
                                      segment_angle_error_deg(mine.joints3d, same.joints3d),
                                      segment_angle_error_deg(mine.joints3d, mp3d) if mp3d is not None else np.nan,
-                                     segment_angle_error_deg(auto.joints3d, mp3d) if mp3d is not None else np.nan)
+                                     segment_angle_error_deg(auto.joints3d, mp3d) if mp3d is not None else np.nan,
+                                     segment_angle_error_deg(sure.joints3d, same.joints3d))
                 else:
-                    row["failed"] = next(r for r in (auto, same, mine) if isinstance(r, str))
+                    row["failed"] = next(r for r in (auto, same, mine, sure) if isinstance(r, str))
                 if sheets:
                     write_sheet(Path(sheets), person, rgb, with_box, mine, auto)
             rows.append(row)
@@ -273,6 +275,8 @@ def report(rows, seconds, import_s):
               f"(median {np.nanmedian(a[:, 0]):.1f})")
         print(f"  detected vs labelled markers (the detector's root direction both): {np.nanmean(a[:, 1]):.1f} deg "
               f"(median {np.nanmedian(a[:, 1]):.1f})")
+        print(f"  the same, the detected markers' confidence left out (all 1):       {np.nanmean(a[:, 4]):.1f} deg "
+              f"(median {np.nanmedian(a[:, 4]):.1f})")
         print(f"  from detected markers vs MediaPipe's own 3D:                      {np.nanmean(a[:, 2]):.1f} deg")
         print(f"  from labelled markers (auto) vs MediaPipe's own 3D:               {np.nanmean(a[:, 3]):.1f} deg")
     for r in failed:

@@ -18,7 +18,9 @@ a photo has none. Here they are the most probable lengths given
 - mirror segments share one length (left = right), so the better seen side
   measures both;
 - whatever the figure knows: given segment lengths are kept exactly (and fix the
-  unit), a given person_height fixes the size c.
+  unit), a given person_height fixes the size c;
+- how sure the markers are: a segment's image term is weighed by the confidence of
+  its less sure joint (CONTRACT §3), so a doubtful marker measures its length less.
 
 Each length is searched on a log grid around the starting lengths, its lean
 minimised out per grid value (the energy of one segment depends on its own
@@ -118,12 +120,13 @@ def _vertex(e, t, i):
 
 def estimate(points: np.ndarray, visible: np.ndarray, lengths: np.ndarray, known: np.ndarray, scale: float,
              references: np.ndarray, weights: np.ndarray, size_known: bool = False,
-             opts: ProportionsOptions = ProportionsOptions()) -> np.ndarray:
+             opts: ProportionsOptions = ProportionsOptions(), confidence=None) -> np.ndarray:
     """The most probable segment lengths (9,), starting from `lengths` (the known ones kept).
 
     points (14, 2) image-plane pixels, scale s in pixels per unit (the references' fit), references
     (K, 14, 3) in the camera frame with weights (K,). size_known: the size c is that of `lengths`
     (a given person_height), else it is free and follows the image and the known lengths.
+    confidence (14,): the joints' (None: all 1).
     """
     if known.all() or not (np.isfinite(scale) and scale > 0):
         return lengths.copy()
@@ -139,6 +142,8 @@ def estimate(points: np.ndarray, visible: np.ndarray, lengths: np.ndarray, known
     sigma = np.hypot(opts.length_noise_px / scale, opts.length_noise_rel * trial)   # (9, T)
     shown = trial[..., None] * np.sqrt(1.0 - zeta * zeta)                          # (9, T, Z)
     image = (shown - observed[:, None, None]) ** 2 / (2 * sigma[..., None] ** 2) + np.log(sigma)[..., None]
+    if confidence is not None:
+        image = image * np.minimum(confidence[SEGMENT_PARENT], confidence[SEGMENT_CHILD])[:, None, None]
     data = np.where(seen[:, None], (image + lean[:, None, :]).min(-1), 0.0)        # (9, T)
     profile = np.stack([data[GROUP_OF == g].sum(0) for g in range(len(GROUPS))])   # (G, T)
 

@@ -158,17 +158,17 @@ def _fitted_references(fig: Figure, library, plane, k: int, candidates, proporti
     lengths, girdle_scale, known = segment_lengths_for(fig, library.segment_lengths[proportions],
                                                        options.proportions)
     rr = options.rerank if keep is None else replace(options.rerank, keep=keep)
-    fit = rerank(library, candidates, plane, fig.visible, k, lengths, girdle_scale, rr)
+    fit = rerank(library, candidates, plane, fig.visible, k, lengths, girdle_scale, rr, fig.confidence)
     if options.proportions is None or known.all():
         return fit, lengths, girdle_scale
     for _ in range(options.proportions.rounds):
         # s refitted in float64 (the fits' own sums are float32): a figure in another unit gives the
         # same proportions to the last digits
-        scale = refit_scale(fit, plane, fig.visible, rr.fit_on)
+        scale = refit_scale(fit, plane, fig.visible, rr.fit_on, fig.confidence)
         lengths = estimate(plane, fig.visible, lengths, known, scale, fit.joints, fit.weights,
-                           fig.person_height is not None, options.proportions)
+                           fig.person_height is not None, options.proportions, fig.confidence)
         fit = rerank(library, fit.postures, plane, fig.visible, k, lengths, girdle_scale,
-                     replace(rr, keep=len(fit.postures)))
+                     replace(rr, keep=len(fit.postures)), fig.confidence)
     return fit, lengths, girdle_scale
 
 
@@ -178,11 +178,11 @@ def retrieve_candidates(fig: Figure, library, alpha, voting, top_k: int, options
     """Pivotal posture retrieval (Sec. 3.1): the root direction and the tables' best postures, best
     first (with re-ranking, a long shortlist: the fit orders it)."""
     if options.rerank is None:
-        found = retrieve(library, alpha, voting, fig.root_direction, top_k, options.retrieval)
+        found = retrieve(library, alpha, voting, fig.root_direction, top_k, options.retrieval, fig.confidence)
         return found.root_direction, found.postures
     k = fig.root_direction if fig.root_direction != "auto" else \
-        retrieve(library, alpha, voting, "auto", 1, options.retrieval).root_direction
-    return k, shortlist(library, alpha, voting, k, options.rerank.pool, options.retrieval)
+        retrieve(library, alpha, voting, "auto", 1, options.retrieval, fig.confidence).root_direction
+    return k, shortlist(library, alpha, voting, k, options.rerank.pool, options.retrieval, fig.confidence)
 
 
 def pivotal_posture(fig: Figure, library, plane, k: int, pool, top_k: int, options: Options) -> Pivot:
@@ -204,7 +204,8 @@ def undo_perspective(fig: Figure, plane, pivot: Pivot, feet: bool, options: Opti
         return physical_constraint(fig, points, scale, pivot, {}, options)
 
     def refit(points):
-        return None if pivot.fit is None else refit_scale(pivot.fit, points, fig.visible, options.rerank.fit_on)
+        return None if pivot.fit is None else refit_scale(pivot.fit, points, fig.visible, options.rerank.fit_on,
+                                                          fig.confidence)
 
     points, scale, solved = plane, pivot.scale, None
     camera, passes = perspective.camera(fig, options.use_camera, options.assumed_focal)
@@ -240,6 +241,22 @@ def environmental_constraint(phys: PhysicalResult, floor: str):
 
 # ---------------------------------------------------------------- reconstruct, and solve again
 
+def seen_with_confidence(fig: Figure) -> Figure:
+    """The figure with its joints of confidence 0 hidden: they reconstruct as if hidden (CONTRACT §3;
+    a lower confidence weighs a joint's evidence in the retrieval, the re-ranking and the lengths).
+    Pelvis and neck anchor the torso: they stay."""
+    unseen = fig.visible & (fig.confidence <= 0)
+    unseen[[J["pelvis"], J["neck"]]] = False
+    if not unseen.any():
+        return fig
+    points = fig.points.copy()
+    points[unseen] = np.nan
+    fig = replace(fig, points=points)
+    if int(fig.visible_segments[1:].sum()) < 2:
+        raise BadInput(fig.name, "fewer than two limb segments are visible with a confidence above 0")
+    return fig
+
+
 def reconstruct(fig: Figure, library, *, top_k: int = 10, feet_on_floor: bool | None = None,
                 candidate: int | None = None, depth_signs: dict | None = None,
                 options: Options = Options()) -> Result:
@@ -253,6 +270,7 @@ def reconstruct(fig: Figure, library, *, top_k: int = 10, feet_on_floor: bool | 
     _check(library, candidate, depth_signs)
     if fig.skip:
         raise BadInput(fig.name, "the figure is marked skip: it has no markers to reconstruct")
+    fig = seen_with_confidence(fig)
     t0 = time.perf_counter()
     plane, alpha, voting = figure_angles(fig)
     k, pool = retrieve_candidates(fig, library, alpha, voting, top_k, options)
@@ -302,6 +320,7 @@ def resolve(fig: Figure, library, solve: Solve, *, flip: str | None = None, cand
         raise BadInput("reconstruction", "the library changed since it was made: reconstruct again")
     if flip is not None and flip not in SEGMENT_NAMES:
         raise BadInput("depth flip", f"unknown segment {flip!r}")
+    fig = seen_with_confidence(fig)
     t0 = time.perf_counter()
     plane, alpha, voting = figure_angles(fig)
     k = solve.root_direction
@@ -408,7 +427,7 @@ def _choose(pivot: Pivot, candidate: int, fig, library, plane, options: Options)
         fit = lead(pivot.fit, int(rows[0]))
     else:
         own = rerank(library, np.array([candidate]), plane, fig.visible, pivot.root_direction, pivot.lengths,
-                     pivot.girdle_scale, options.rerank)
+                     pivot.girdle_scale, options.rerank, fig.confidence)
         fit = lead(pivot.fit, len(pivot.fit.postures) - 1, own)
     return _fitted_pivot(pivot.root_direction, pivot.ranked, pivot.proportions, pivot.lengths, pivot.girdle_scale,
                          fit, options)
@@ -418,7 +437,7 @@ def _result(fig, library, alpha, voting, pivot: Pivot, solve: Solve, phys: Physi
             changed, timings, options) -> Result:
     shown = np.array(pivot.ranked + [pivot.pivotal])
     table_score = dict(zip(shown.tolist(), scores(library.codes[:, :, shown], library.bins, alpha, voting,
-                                                  pivot.root_direction, options.retrieval).tolist()))
+                                                  pivot.root_direction, options.retrieval, fig.confidence).tolist()))
     p = pivot.pivotal
     return Result(
         joints3d=joints, root_direction=pivot.root_direction, pivotal=p, pivotal_score=table_score[p],

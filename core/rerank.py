@@ -10,6 +10,9 @@ compared with the marked joints by least squares. The fit gives each
 candidate its own turn and scale; the best ones are kept, with weights, to
 choose depth signs by (core.physical) and to estimate the scale s from all
 segments rather than from the torso alone.
+
+A figure's joint confidence (CONTRACT §3) weighs each compared vector in the least
+squares by the confidence of its less sure end (fit_on="segments", the default).
 """
 
 from __future__ import annotations
@@ -85,25 +88,36 @@ def _pairs(visible):
     return np.array(FIT_PAIRS)[_seen(visible)].T
 
 
-def _basis_moments(library, cand, lengths, girdle_scale, points, visible):
+def pair_confidence(confidence) -> np.ndarray:
+    """Each of FIT_PAIRS as sure as its less sure joint (confidence (14,), None: all 1)."""
+    if confidence is None:
+        return np.ones(len(FIT_PAIRS))
+    a, b = np.array(FIT_PAIRS).T
+    return np.minimum(confidence[a], confidence[b])
+
+
+def _basis_moments(library, cand, lengths, girdle_scale, points, visible, confidence=None):
     """_moments of the segment and girdle vectors (no shift), straight from the gathered fit
     basis: each sum is a product with a 13-vector that holds the figure's vectors and lengths
-    (0 for a pair not seen), so no per-candidate vectors are formed. float32, as the basis."""
+    (0 for a pair not seen), so no per-candidate vectors are formed. float32, as the basis.
+    A pair's terms are weighed by its confidence c: sum c |s R q - f|^2."""
     seen = _seen(visible)
     a, b = np.array(FIT_PAIRS).T
+    c = pair_confidence(confidence)
     f = np.where(seen[:, None], points[b] - points[a], 0.0)
     w = np.where(seen, np.concatenate([np.full(len(GIRDLE_JOINTS), girdle_scale), lengths]), 0.0)
     g = np.take(library.fit_basis, cand, axis=0)                  # (n, 13, 3)
     n, v = len(cand), len(FIT_PAIRS)
     linear = np.zeros((v, 3, 3), dtype=np.float32)                # -> x . f_u, z . f_u, y . f_v
-    linear[:, 0, 0], linear[:, 2, 1], linear[:, 1, 2] = w * f[:, 0], w * f[:, 0], w * f[:, 1]
+    cw = c * w
+    linear[:, 0, 0], linear[:, 2, 1], linear[:, 1, 2] = cw * f[:, 0], cw * f[:, 0], cw * f[:, 1]
     a_x, a_z, a_y = linear.reshape(-1, 3).T @ g.reshape(n, -1).T      # rows: contiguous
-    w2 = (w * w).astype(np.float32)
+    w2 = (c * (w * w)).astype(np.float32)
     square = np.zeros((v, 3, 3), dtype=np.float32)                # -> |x|^2, |y|^2, |z|^2
     square[:, 0, 0], square[:, 1, 1], square[:, 2, 2] = w2, w2, w2
     s_xx, s_yy, s_zz = square.reshape(-1, 3).T @ (g * g).reshape(n, -1).T
     s_xz = (g[..., 0] * g[..., 2]) @ w2
-    return a_x, a_z, a_y, s_xx, s_xz, s_zz, s_yy, float((f ** 2).sum())
+    return a_x, a_z, a_y, s_xx, s_xz, s_zz, s_yy, float((c[:, None] * f ** 2).sum())
 
 
 def _vectors(library, cand, lengths, girdle_scale, points, visible):
@@ -132,13 +146,15 @@ def _best(residual, cand, keep):
 
 
 def rerank(library, candidates: np.ndarray, points: np.ndarray, visible: np.ndarray, k: int,
-           lengths: np.ndarray, girdle_scale: float, opts: RerankOptions = RerankOptions()) -> Fit:
-    """Fit every candidate to the figure's image-plane points (14, 2) and rank them by residual."""
+           lengths: np.ndarray, girdle_scale: float, opts: RerankOptions = RerankOptions(),
+           confidence=None) -> Fit:
+    """Fit every candidate to the figure's image-plane points (14, 2) and rank them by residual;
+    confidence (14,) weighs the joints' vectors (None: all 1)."""
     cand = np.asarray(candidates[: opts.pool])
     if opts.fit_on == "joints":
         moments = _moments(*_vectors(library, cand, lengths, girdle_scale, points, visible), True)
     else:
-        moments = _basis_moments(library, cand, lengths, girdle_scale, points, visible)
+        moments = _basis_moments(library, cand, lengths, girdle_scale, points, visible, confidence)
     half = np.radians(opts.turn_deg)
     thetas = view_angle(k) + np.linspace(-half, half, opts.turn_steps)
     residual, _ = _fit(moments, thetas[:, None])                 # (T, n)
@@ -170,13 +186,15 @@ def rerank(library, candidates: np.ndarray, points: np.ndarray, visible: np.ndar
     return Fit(cand[order], t, sc_k, res_k, cam, _weights(res_k, opts.temperature))
 
 
-def refit_scale(fit: Fit, points: np.ndarray, visible: np.ndarray, on: str = "segments") -> float:
-    """The weighted scale of the kept fits against other image points (turns kept)."""
+def refit_scale(fit: Fit, points: np.ndarray, visible: np.ndarray, on: str = "segments", confidence=None) -> float:
+    """The weighted scale of the kept fits against other image points (turns kept); confidence as
+    rerank's (the vectors scaled by its square root: a weighted least squares)."""
     if on == "joints":
         q, f, shift = fit.joints[:, visible], points[visible], True
     else:
         a, b = _pairs(visible)
-        q, f, shift = fit.joints[:, b] - fit.joints[:, a], points[b] - points[a], False
+        root = np.sqrt(pair_confidence(confidence)[_seen(visible)])[:, None]
+        q, f, shift = (fit.joints[:, b] - fit.joints[:, a]) * root, (points[b] - points[a]) * root, False
     # fit.joints are already in their camera frames: no further turn
     _, scale = _fit(_moments(q, f, shift), np.zeros((1, 1)))
     return float(np.dot(fit.weights, scale[0]))

@@ -12,6 +12,9 @@ ties need a rule. Ours, `tie_break="angle"`: among equal scores, the posture
 whose unquantised segment angles at the view k_F are nearest the figure's
 (weighted squared angle difference) comes first, then the lower posture
 number. `tie_break="index"` is the plain rule: the lower posture number.
+
+A figure's joint confidence (a detector's visibility, CONTRACT §3) weighs each segment's vote:
+W_j times the confidence of its less sure end; at 0 the segment does not vote, as if hidden.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .body import N_VIEWS, image_angle, segment_weights, view_angle
+from .body import N_VIEWS, SEGMENT_CHILD, SEGMENT_PARENT, image_angle, segment_weights, view_angle
 from .tables import quantise
 
 
@@ -45,6 +48,14 @@ class Retrieval:
         return int(self.postures[0])
 
 
+def vote_weights(opts: RetrievalOptions, confidence=None) -> np.ndarray:
+    """W_j (9,), each times the confidence of its segment's less sure joint (confidence (14,), None: 1)."""
+    weights = segment_weights(*opts.weights)
+    if confidence is None:
+        return weights
+    return weights * np.minimum(confidence[SEGMENT_PARENT], confidence[SEGMENT_CHILD])
+
+
 def mask_weight(dx, dy, opts: RetrievalOptions):
     """G(x, y) of Sec. 3.1 at a bin offset dx and a view offset dy from the mask's centre."""
     return np.exp(-np.square(dx) / (2 * opts.sigma_bins ** 2) - np.square(dy) / (2 * opts.sigma_views ** 2))
@@ -66,9 +77,9 @@ def mask_lookup(a_f: int, dy: int, bins: int, opts: RetrievalOptions) -> np.ndar
 
 
 def scores(codes: np.ndarray, bins: int, alpha: np.ndarray, voting: np.ndarray, k: int,
-           opts: RetrievalOptions) -> np.ndarray:
+           opts: RetrievalOptions, confidence=None) -> np.ndarray:
     """S_i for every posture of the tables `codes` (9, 8, N) at root direction k."""
-    weights = segment_weights(*opts.weights)
+    weights = vote_weights(opts, confidence)
     a_f = quantise(alpha, bins)
     m = opts.mask_size // 2
     total = np.zeros(codes.shape[2], dtype=np.float32)
@@ -104,7 +115,7 @@ def _mask_levels(opts: RetrievalOptions, bins: int):
                   tuple(c for c, wc in cells.items() if wc == w)) for i, w in enumerate(weights))
 
 
-def _integer_scores(codes, bins, a_f, voting, k, opts):
+def _integer_scores(codes, bins, a_f, voting, k, opts, confidence=None):
     """About 65000 S_i / sum W_j, uint16, for every posture: the fast pass, and its largest error
     in those units.
 
@@ -115,7 +126,7 @@ def _integer_scores(codes, bins, a_f, voting, k, opts):
     per segment at most. A hidden segment looks for code 0, which no posture has.
     """
     levels = _mask_levels(opts, bins)
-    weights = segment_weights(*opts.weights)
+    weights = vote_weights(opts, confidence)
     quantum = 65000.0 / max(float(weights[voting].sum()), 1e-9)
     runs = [slice(i, j) for i, j in _runs(weights)]            # segments of equal weight
     targets = [np.where(voting, (a_f - 1 + dx) % bins + 1, 0).astype(np.uint8)[:, None]
@@ -169,27 +180,28 @@ def _threshold(values: np.ndarray, top_k: int) -> int:
 
 
 def angle_error(unit_vectors: np.ndarray, alpha: np.ndarray, voting: np.ndarray, k: int,
-                opts: RetrievalOptions) -> np.ndarray:
+                opts: RetrievalOptions, confidence=None) -> np.ndarray:
     """Weighted squared difference of exact image angles at view k (the tie-break)."""
     theta = view_angle(k)
     v = unit_vectors.astype(np.float64)
     xy = np.stack([v[..., 0] * np.cos(theta) - v[..., 2] * np.sin(theta), v[..., 1]], -1)
     diff = (image_angle(xy) - alpha + np.pi) % (2 * np.pi) - np.pi
-    return (diff ** 2 * (segment_weights(*opts.weights) * voting)).sum(-1)
+    return (diff ** 2 * (vote_weights(opts, confidence) * voting)).sum(-1)
 
 
-def _ranked(library, alpha, voting, k, top_k, opts):
+def _ranked(library, alpha, voting, k, top_k, opts, confidence=None):
     top_k = min(top_k, len(library))
     # the fast integer pass, then exact scores for every posture that can still be in the top K:
     # those within the fast pass's error (twice: the K-th best's and their own) of the K-th best
-    fast, error = _integer_scores(library.codes, library.bins, quantise(alpha, library.bins), voting, k, opts)
+    fast, error = _integer_scores(library.codes, library.bins, quantise(alpha, library.bins), voting, k, opts,
+                                  confidence)
     near = np.flatnonzero(fast >= _threshold(fast, top_k) - int(np.ceil(2 * error)))
-    exact = scores(library.codes[:, :, near], library.bins, alpha, voting, k, opts)
+    exact = scores(library.codes[:, :, near], library.bins, alpha, voting, k, opts, confidence)
     # every posture scoring at least the k-th best is in the pool, ties included
     kth = np.partition(exact, len(near) - top_k)[len(near) - top_k]
     pool, s = near[exact >= kth], exact[exact >= kth]
     if opts.tie_break == "angle":
-        err = angle_error(library.unit_vectors[pool], alpha, voting, k, opts)
+        err = angle_error(library.unit_vectors[pool], alpha, voting, k, opts, confidence)
         order = np.lexsort((pool, err, -s))
     else:
         err = np.zeros(len(pool))
@@ -199,29 +211,31 @@ def _ranked(library, alpha, voting, k, top_k, opts):
 
 
 def shortlist(library, alpha: np.ndarray, voting: np.ndarray, k: int, size: int,
-              opts: RetrievalOptions = RetrievalOptions()) -> np.ndarray:
+              opts: RetrievalOptions = RetrievalOptions(), confidence=None) -> np.ndarray:
     """The `size` postures of the best table scores at view k, by the fast pass alone (ties to
     the lower number): candidates for a finer ranking (core.rerank), which needs no exact order.
     A posture is left out only for a score below the size-th best's by less than the fast pass's
     rounding (0.007 of a unit of S with the default mask)."""
     size = min(size, len(library))
-    fast, _ = _integer_scores(library.codes, library.bins, quantise(alpha, library.bins), voting, k, opts)
+    fast, _ = _integer_scores(library.codes, library.bins, quantise(alpha, library.bins), voting, k, opts,
+                              confidence)
     near = np.flatnonzero(fast >= _threshold(fast, size))
     best = np.argsort(np.iinfo(np.uint16).max - fast[near], kind="stable")[:size]   # radix sort of 16 bits
     return near[best]
 
 
 def retrieve(library, alpha: np.ndarray, voting: np.ndarray, root_direction, top_k: int = 10,
-             opts: RetrievalOptions = RetrievalOptions()) -> Retrieval:
+             opts: RetrievalOptions = RetrievalOptions(), confidence=None) -> Retrieval:
     """The pivotal posture and the top-K candidates for figure angles alpha (9,) at the root direction.
 
-    `voting` marks the segments that take part (visible, with an image length).
+    `voting` marks the segments that take part (visible, with an image length); `confidence` (14,)
+    the joints' confidence (None: all 1), which weighs their segments' votes.
     root_direction "auto" searches all eight views and keeps the best.
     """
     views = range(1, N_VIEWS + 1) if root_direction == "auto" else (int(root_direction),)
     best = None
     for k in views:
-        postures, s, err = _ranked(library, alpha, voting, k, max(top_k, 1), opts)
+        postures, s, err = _ranked(library, alpha, voting, k, max(top_k, 1), opts, confidence)
         key = (float(s[0]), -float(err))
         if best is None or key > best[0]:
             best = (key, Retrieval(k, postures, s))

@@ -312,11 +312,9 @@ def test_core_imports_without_the_detector():
 
 
 def _real_detector_or_skip():
-    try:
-        import cv2  # noqa: F401
-        import mediapipe  # noqa: F401
-    except ImportError:
-        pytest.skip("the 2D pose detector is not installed (make setup-detect; no wheel for some platforms)")
+    for module in ("cv2", "mediapipe"):
+        pytest.importorskip(module, reason="the 2D pose detector is not installed (make setup-detect; "
+                                           "it has no wheel for some platforms)")
 
 
 def test_real_images_and_movies_are_read_with_opencv(tmp_path):

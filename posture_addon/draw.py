@@ -1,4 +1,7 @@
-"""The skeleton over the photo: overlay lines between the markers (gpu module)."""
+"""The skeleton over the photo: overlay lines between the markers (gpu module), and a ring around
+each marker a detector was unsure of."""
+
+import math
 
 import bpy
 
@@ -6,7 +9,37 @@ from .physical_links import LINKS
 from .scene import joint_side, marker_objects
 
 COLOURS = {"left": (0.25, 0.6, 1.0, 1.0), "right": (1.0, 0.35, 0.25, 1.0), "centre": (1.0, 0.85, 0.2, 1.0)}
+FLAG_COLOUR = (1.0, 0.2, 0.9, 1.0)
+# a marker's detector confidence and where the detector put it (ID properties, operators/detect.py)
+CONFIDENCE_KEY, PLACED_KEY, FLAG_BELOW = "posture_confidence", "posture_detected_at", 0.5
 _handle = None
+
+
+def flagged_markers(scene) -> list:
+    """The markers to check first: placed by the detector below FLAG_BELOW and not moved since."""
+    out = []
+    for ob in marker_objects(scene).values():
+        placed = ob.get(PLACED_KEY)
+        if ob.posture.hidden or ob.get(CONFIDENCE_KEY, 1.0) >= FLAG_BELOW or placed is None:
+            continue
+        if max(abs(a - b) for a, b in zip(placed, ob.location)) < 1e-6:
+            out.append(ob)
+    return out
+
+
+def flag_rings(scene, segments=16) -> list:
+    """[(p0, p1)] in world space: a ring in the camera's image plane around each flagged marker."""
+    camera = scene.posture.camera
+    if camera is None:
+        return []
+    right, up = camera.matrix_world.col[0].xyz.normalized(), camera.matrix_world.col[1].xyz.normalized()
+    out = []
+    for ob in flagged_markers(scene):
+        centre, r = ob.matrix_world.translation, 2.0 * ob.empty_display_size * max(ob.matrix_world.to_scale())
+        ring = [centre + r * (math.cos(t) * right + math.sin(t) * up)
+                for t in (2 * math.pi * i / segments for i in range(segments + 1))]
+        out += [(tuple(a), tuple(b)) for a, b in zip(ring, ring[1:])]
+    return out
 
 
 def skeleton_lines(scene):
@@ -27,7 +60,7 @@ def draw_skeleton():
     scene = context.scene
     if scene is None or not hasattr(scene, "posture"):
         return
-    lines = skeleton_lines(scene)
+    lines = skeleton_lines(scene) + [(p0, p1, FLAG_COLOUR) for p0, p1 in flag_rings(scene)]
     if not lines:
         return
     import gpu
@@ -40,7 +73,7 @@ def draw_skeleton():
     shader.bind()
     shader.uniform_float("viewportSize", size)
     shader.uniform_float("lineWidth", 3.0)
-    for colour in COLOURS.values():
+    for colour in (*COLOURS.values(), FLAG_COLOUR):
         coords = [p for p0, p1, c in lines if c == colour for p in (p0, p1)]
         if not coords:
             continue

@@ -45,6 +45,7 @@ class POSTURE_PT_markers(_Panel, bpy.types.Panel):
         layout = self.layout
         col = layout.column(align=True)
         col.operator("posture.place_markers", icon='RESTRICT_SELECT_OFF')
+        col.operator("posture.detect_markers", icon='VIEWZOOM')
         col.operator("posture.swap_left_right", icon='ARROW_LEFTRIGHT')
         row = col.row(align=True)
         row.operator("posture.import_figure", icon='IMPORT')

@@ -33,14 +33,14 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from core.blas import one_thread  # noqa: E402
+if __name__ == "__main__":
+    from core.blas import one_thread
+    one_thread()                     # before numpy loads
 
-one_thread()
+import numpy as np  # noqa: E402
 
 from core import detect  # noqa: E402
 from core.body import JOINT_INDEX, JOINTS, SEGMENTS  # noqa: E402

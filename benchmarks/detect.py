@@ -16,7 +16,7 @@ least half of the labelled joints lie within 0.2 box heights of their labels. Pr
 - the time per image (the detector's call, after its one-off import);
 - end to end, on the people found: the reconstruction (built-in library) from the detected markers
   against the one from the labelled markers, as the mean segment angle between them, and both
-  against MediaPipe's own 3D;
+  against MediaPipe's own 3D (angles, and how many depth signs agree with it);
 - with --renders (the demo's sample scenes, `make demo` builds them into out/samples): how many of
   the box-mesh mannequins it finds.
 
@@ -188,7 +188,7 @@ def _summary(values) -> str:
 
 def evaluate_photos(photos, sheets=None):
     from core.library import BUILTIN, open_library
-    from core.metrics import segment_angle_error_deg
+    from core.metrics import depth_sign_counts, segment_angle_error_deg
 
     people = load_people(photos)
     with detect.native_logs_silenced():
@@ -217,6 +217,8 @@ def evaluate_photos(photos, sheets=None):
                                      segment_angle_error_deg(mine.joints3d, mp3d) if mp3d is not None else np.nan,
                                      segment_angle_error_deg(auto.joints3d, mp3d) if mp3d is not None else np.nan,
                                      segment_angle_error_deg(sure.joints3d, same.joints3d))
+                    if mp3d is not None:
+                        row["signs"] = (depth_sign_counts(mine.joints3d, mp3d), depth_sign_counts(auto.joints3d, mp3d))
                 else:
                     row["failed"] = next(r for r in (auto, same, mine, sure) if isinstance(r, str))
                 if sheets:
@@ -279,6 +281,10 @@ def report(rows, seconds, import_s):
               f"(median {np.nanmedian(a[:, 4]):.1f})")
         print(f"  from detected markers vs MediaPipe's own 3D:                      {np.nanmean(a[:, 2]):.1f} deg")
         print(f"  from labelled markers (auto) vs MediaPipe's own 3D:               {np.nanmean(a[:, 3]):.1f} deg")
+    signs = np.array([[*r["signs"][0], *r["signs"][1]] for r in found if "signs" in r]).sum(axis=0)
+    if len(a) and signs.size:
+        print(f"  depth signs agreeing with MediaPipe's 3D (its segments leaning > 10%): from detected markers "
+              f"{signs[0]}/{signs[1]}, from labelled markers (auto) {signs[2]}/{signs[3]}")
     for r in failed:
         print(f"  not reconstructed: {r['person'].label}: {r['failed']}")
 

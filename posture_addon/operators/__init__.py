@@ -1,7 +1,8 @@
-"""The operators, one module per step of the artist's path (issue 4; a shot's: issue 10)."""
+"""The operators, one module per step of the artist's path (issue 4; a shot's: issue 10; the detector: issue 11)."""
 
-from . import (bvh_export, feet, figure_io, image, keying, library, markers, reconstruct, rig, shot,
+from . import (bvh_export, detect, feet, figure_io, image, keying, library, markers, reconstruct, rig, shot,
                shot_reconstruct)
 
-classes = (*image.classes, *markers.classes, *figure_io.classes, *shot.classes, *library.classes, *rig.classes,
-           *reconstruct.classes, *shot_reconstruct.classes, *feet.classes, *keying.classes, *bvh_export.classes)
+classes = (*image.classes, *markers.classes, *detect.classes, *figure_io.classes, *shot.classes, *library.classes,
+           *rig.classes, *reconstruct.classes, *shot_reconstruct.classes, *feet.classes, *keying.classes,
+           *bvh_export.classes)

@@ -1,4 +1,4 @@
-"""The command line of CONTRACT §6: build-library, reconstruct, evaluate.
+"""The command line of CONTRACT §6: build-library, reconstruct, reconstruct-sequence, evaluate.
 
 Exit status 0 on success, 2 on bad input (one line on stderr naming the file
 and the problem), 1 on an internal failure. Output files are written
@@ -140,6 +140,98 @@ def cmd_reconstruct(args):
     return status
 
 
+MAX_BVH_FRAMES = 1_000_000      # --bvh: frames between the shot's first and last (9 hours at 30 fps)
+
+
+def _shot_frames(figures) -> list:
+    """Each figure's frame number: its own `frame`, else its 0-based position (CONTRACT §6)."""
+    return [f.frame if not isinstance(f, str) and f.frame is not None else n for n, f in enumerate(figures)]
+
+
+def _check_bvh_frames(frames) -> None:
+    if any(b <= a for a, b in zip(frames, frames[1:])):
+        n = next(i for i, (a, b) in enumerate(zip(frames, frames[1:]), start=1) if b <= a)
+        raise BadInput("--bvh", f"the shot's frame numbers must increase (figure {n + 1} has frame {frames[n]} "
+                                f"after {frames[n - 1]})")
+    if frames and frames[-1] - frames[0] >= MAX_BVH_FRAMES:
+        raise BadInput("--bvh", f"frames {frames[0]} to {frames[-1]} are too many for one BVH file "
+                                f"(at most {MAX_BVH_FRAMES})")
+
+
+def _sequence_line(path, frame, outcome):
+    """A frame's posture-result/1 line with its frame, and its exit status (as _result_line's)."""
+    from .reconstruct import Result, error_dict, result_to_dict
+    from .sequence import INTERNAL, SKIPPED
+
+    if isinstance(outcome, Result):
+        try:
+            return json.dumps({**result_to_dict(outcome, str(path)), "frame": frame}, allow_nan=False), 0
+        except ValueError:
+            outcome = f"{INTERNAL}: the reconstruction is not finite"
+    message = f"{shown_path(path)}: {outcome}"
+    if outcome.startswith(INTERNAL):
+        print(f"error: {message} (please report it)", file=sys.stderr)
+        status = 1
+    else:
+        status = 0 if outcome == SKIPPED else 2
+        if status:
+            print(f"error: {message}", file=sys.stderr)
+    return json.dumps({**error_dict(str(path), message), "frame": frame}), status
+
+
+def cmd_reconstruct_sequence(args):
+    from .bvh_write import bvh_text
+    from .figure import load_figure
+    from .reconstruct import Result
+    from .sequence import SequenceOptions, reconstruct_sequence
+    from .skeleton import Skeleton, bone_lengths
+
+    options = _options(args)
+    inputs = [*args.figures, args.library]
+    outputs = [p for p in (args.output, args.bvh) if p]
+    for path in outputs:
+        check_output(path, inputs)
+    if args.output and args.bvh and Path(args.output).resolve() == Path(args.bvh).resolve():
+        raise BadInput(args.bvh, "is also the JSON Lines output (-o): give two files")
+    if args.bvh and args.per_frame:
+        raise BadInput("--bvh", "needs one skeleton for the shot: it cannot be written with --per-frame")
+    figures = []
+    for path in args.figures:
+        try:
+            figures.append(load_figure(path))
+        except BadInput as exc:
+            figures.append(exc.problem)
+    frames = _shot_frames(figures)
+    if args.bvh:
+        _check_bvh_frames(frames)
+    library = open_library([args.library], allow_build=False)
+    outcomes = reconstruct_sequence(figures, library, progress=Progress("frame"), top_k=args.top_k,
+                                    feet_on_floor=True if args.feet_on_floor else None, options=options,
+                                    sequence=SequenceOptions(per_frame=args.per_frame, smoothing=args.smoothing))
+    lines, status = [], 0
+    for path, frame, outcome in zip(args.figures, frames, outcomes):
+        line, code = _sequence_line(path, frame, outcome)
+        lines.append(line + "\n")
+        status = max(status, code) if 1 not in (status, code) else 1
+    if args.output:
+        write_atomic(args.output, "".join(lines), inputs)
+    else:
+        sys.stdout.write("".join(lines))
+    if args.bvh:
+        posed = {f: o.joints3d for f, o in zip(frames, outcomes) if isinstance(o, Result)}
+        if not posed:       # the bad figures said why; a shot of skipped frames alone says it here
+            if status:
+                return status
+            raise BadInput(args.bvh, "no frame of the shot was reconstructed: no motion to write")
+        span = np.arange(frames[0], frames[-1] + 1)
+        joints = np.array([posed.get(int(f), np.zeros((14, 3))) for f in span])
+        have = np.array([int(f) in posed for f in span])
+        shot = np.array(list(posed.values()))
+        skeleton = Skeleton.fit(shot, np.median(bone_lengths(shot), axis=0))
+        write_atomic(args.bvh, bvh_text(skeleton, joints, have, args.fps), inputs)
+    return status
+
+
 def cmd_evaluate(args):
     from .bvh import load_clip
     from .evaluate import evaluate, format_table, summarise, write_report
@@ -229,6 +321,20 @@ def _finite(text: str) -> float:
     return value
 
 
+def _fps(text: str) -> float:
+    value = _finite(text)
+    if not 0.001 <= value <= 1000.0:
+        raise argparse.ArgumentTypeError(f"must be from 0.001 to 1000 frames per second, not {text}")
+    return value
+
+
+def _smoothing(text: str) -> float:
+    value = _finite(text)
+    if not 0.0 <= value <= 100.0:
+        raise argparse.ArgumentTypeError(f"must be from 0 (none) to 100 frames, not {text}")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="python -m core",
                                      description="Posture: 3D human posture from a single image (Chiu et al.).")
@@ -254,6 +360,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--assumed-focal", type=_finite, metavar="F",
                    help="a figure without a camera: assume a focal length of F image sizes (posture: 3; 0: none)")
     p.set_defaults(run=cmd_reconstruct)
+
+    p = sub.add_parser("reconstruct-sequence",
+                       help="reconstruct the figures of one shot, in frame order, coherent in time")
+    p.add_argument("figures", nargs="+", metavar="FIGURE.json")
+    p.add_argument("--library", required=True, metavar="LIB.npz", help="a library file or 'builtin'")
+    p.add_argument("-o", "--output", metavar="OUT.jsonl", help="default: standard output")
+    p.add_argument("--bvh", metavar="OUT.bvh", help="also write the shot as a BVH file (frames from the first "
+                                                    "figure's frame number to the last's)")
+    p.add_argument("--fps", type=_fps, default=30.0, help="the BVH's frames per second (default 30)")
+    p.add_argument("--feet-on-floor", action="store_true", help="apply the feet-floor constraint to every frame")
+    p.add_argument("--smoothing", type=_smoothing, default=1.0, metavar="S",
+                   help="smooth rotations over a Gaussian of S frames (default 1; 0: none)")
+    p.add_argument("--per-frame", action="store_true", help="every frame on its own, as reconstruct does")
+    p.add_argument("--top-k", type=_count, default=10, help="candidates listed per frame (default 10)")
+    p.add_argument("--method", choices=METHODS, default="posture", help="posture (default) or paper")
+    p.add_argument("--assumed-focal", type=_finite, metavar="F",
+                   help="a figure without a camera: assume a focal length of F image sizes (posture: 3; 0: none)")
+    p.set_defaults(run=cmd_reconstruct_sequence)
 
     p = sub.add_parser("evaluate", help="the evaluation protocol of CONTRACT §7 on motion capture")
     p.add_argument("--library", nargs="+", required=True, metavar="SRC",

@@ -1,5 +1,5 @@
 """A shot: the figures of one person seen by one camera, frame after frame (CONTRACT §6,
-reconstruct-sequence).
+reconstruct-sequence). Temporal coherence is beyond the paper, which treats each image alone.
 
 The interface (callers: core.cli, core.evaluate's sequence protocol, the Blender add-on):
 
@@ -9,40 +9,135 @@ The interface (callers: core.cli, core.evaluate's sequence protocol, the Blender
     reconstruct_sequence(figures, ...)    runs solve_shot to the end
 
 An outcome per figure, in the figures' order: a core.reconstruct.Result, or a str (why that frame
-has none: a skipped frame, bad markers). A figure given as a str is a frame whose file could not be
-read (its message is passed through).
+has none: a skipped frame, bad markers; "internal error: ..." for a failure of ours). A figure
+given as a str is a frame whose file could not be read (its message is passed through).
+
+Sequence mode solves the shot in three passes over its frames:
+
+1. every frame as `reconstruct` does: each frame's estimate of the person's lengths and its scale;
+2. every frame again with ONE set of segment lengths for the shot (shot_lengths: each segment's
+   median share of the standing height over the frames, never shorter than a high percentile of
+   its image length over the scale, which bounds it from below) and one root direction track
+   (root_direction_track: the figures' own, and for "auto" the best path over the eight views,
+   a change of view costing in proportion to the turn);
+3. the depth signs chosen as a best path over the frames (depth_sign_track, Viterbi, per segment):
+   a frame's cost of a sign is how badly it fits the frame's references (the re-ranked
+   candidates core.physical weighs) and the joint limits; changing sign between two frames costs
+   in proportion to the segment's depth there, so a segment flips where it passes through flat,
+   as a real one does, and not where one frame's references disagree. The frames whose signs the
+   path changes are solved again with those signs forced (core.reconstruct.resolve).
+
+Then the postures become rotations of one skeleton (core.skeleton: the shot's lengths, one
+shape of the girdles), smoothed over neighbouring frames by a Gaussian of
+SequenceOptions.smoothing frames (rotations and directions, never positions, so bone lengths
+stay), and feet go on the floor where asked (core.environmental, contact chosen per frame).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
+import numpy as np
+
+from . import environmental
+from .body import JOINT_INDEX as J, N_VIEWS, SEGMENT_CHILD, SEGMENT_NAMES, SEGMENT_PARENT, pixels_to_plane
 from .errors import BadInput
 from .figure import Figure
-from .reconstruct import Options, reconstruct
+from .limits import segment_within_limits
+from .proportions import GROUP_OF, standing_height
+from .reconstruct import Options, Result, figure_angles, reconstruct, resolve, segment_lengths_for
+from .rerank import rerank
+from .retrieval import retrieve
+from .skeleton import Skeleton, bone_lengths, smooth
+
+SKIPPED = "skipped: the frame has no markers"
+INTERNAL = "internal error"
 
 
 @dataclass(frozen=True)
 class SequenceOptions:
     """How a shot is solved."""
     per_frame: bool = False         # True: every frame on its own, as `reconstruct` does
+    smoothing: float = 1.0          # Gaussian of the rotations' smoothing, in frames (0: none)
+    length_frames: int = 24         # frames (spread over the shot) whose own estimates give its lengths
+    length_percentile: float = 90.0  # a segment is at least this percentile of its image length / scale
+    sign_switch: float = 10.0       # cost of a depth sign change, x the segment's depth share |z| / l there
+    sign_limits: float = 3.0        # cost of a depth sign that breaks the segment's joint limit
+    view_switch: float = 1.0        # "auto" root direction: cost of a change, per 45 degrees (table score units)
+
+
+def _failure(exc: Exception) -> str:
+    return " ".join(f"{INTERNAL}: {exc.__class__.__name__}: {exc}".split())
+
+
+def _solve_one(solve, *args, **kwargs):
+    """A frame's Result, or the str saying why it has none (a bad figure, or our failure)."""
+    try:
+        result = solve(*args, **kwargs)
+    except BadInput as exc:
+        return exc.problem
+    except Exception as exc:    # a bug of ours: that frame's failure, the shot goes on
+        return _failure(exc)
+    if not (np.isfinite(result.joints3d).all() and np.isfinite(result.scale)):
+        return f"{INTERNAL}: the reconstruction is not finite"
+    return result
 
 
 def solve_shot(figures, library, *, top_k: int = 10, feet_on_floor: bool | None = None,
                options: Options = Options(), sequence: SequenceOptions = SequenceOptions()):
-    outcomes = []
-    for i, fig in enumerate(figures):
-        if isinstance(fig, str):
-            outcomes.append(fig)
-        elif fig.skip:
-            outcomes.append("skipped: the frame has no markers")
+    figures = list(figures)
+    n = len(figures)
+    outcomes = [fig if isinstance(fig, str) else SKIPPED if fig.skip else None for fig in figures]
+    valid = [i for i, o in enumerate(outcomes) if o is None]
+    if sequence.per_frame:
+        for step, i in enumerate(valid):
+            outcomes[i] = _solve_one(reconstruct, figures[i], library, top_k=top_k, feet_on_floor=feet_on_floor,
+                                     options=options)
+            yield step + 1, len(valid)
+        return outcomes
+    # pass 1 on frames spread over the shot (the person's lengths need no more); should they all
+    # fail, on the others until one does not
+    every = max(1, len(valid) // sequence.length_frames)
+    sample, rest = valid[::every], [i for i in valid if i not in set(valid[::every])]
+    total = len(sample) + 2 * len(valid)
+    first = []
+    for step, i in enumerate(sample + rest):
+        if step >= len(sample) and first:
+            break
+        result = _solve_one(reconstruct, figures[i], library, top_k=top_k, feet_on_floor=feet_on_floor,
+                            options=options)
+        if isinstance(result, Result):
+            first.append((figures[i], result))
         else:
-            try:
-                outcomes.append(reconstruct(fig, library, top_k=top_k, feet_on_floor=feet_on_floor,
-                                            options=options))
-            except BadInput as exc:
-                outcomes.append(exc.problem)
-        yield i + 1, len(figures)
+            outcomes[i] = result               # bad markers stay bad
+        yield min(step + 1, len(sample)), total
+    if not first:
+        return outcomes
+    good = [i for i in valid if outcomes[i] is None]
+
+    lengths = shot_lengths(*zip(*first), sequence.length_percentile)
+    views = root_direction_track(figures, good, library, options, sequence.view_switch)
+    named = dict(zip(SEGMENT_NAMES, map(float, lengths)))
+    shot = {i: replace(figures[i], segment_lengths=named, root_direction=views[i]) for i in good}
+    for step, i in enumerate(good):                                     # pass 2
+        outcomes[i] = _solve_one(reconstruct, shot[i], library, top_k=top_k, feet_on_floor=feet_on_floor,
+                                 options=options)
+        yield len(sample) + step + 1, total
+    good = [i for i in good if isinstance(outcomes[i], Result)]
+    signs = depth_sign_track([shot[i] for i in good], [outcomes[i] for i in good], library, options, sequence)
+    for step, (i, forced) in enumerate(zip(good, signs)):              # pass 3
+        result = outcomes[i]
+        if any(result.depth_signs[s] not in (0, forced[s]) for s in SEGMENT_NAMES):
+            again = _solve_one(resolve, shot[i], library, replace(result.solve, depth_signs=forced), top_k=top_k,
+                               feet_on_floor=feet_on_floor, options=options)
+            outcomes[i] = again if isinstance(again, Result) else result
+        yield len(sample) + len(valid) + step + 1, total
+    good = [i for i in good if isinstance(outcomes[i], Result)]
+    feet = [i for i in good if (figures[i].feet_on_floor if feet_on_floor is None else feet_on_floor)]
+    for i, joints, floor in zip(good, *_one_body(outcomes, good, lengths, sequence.smoothing, feet, options)):
+        z = joints[SEGMENT_CHILD, 2] - joints[SEGMENT_PARENT, 2]
+        outcomes[i] = replace(outcomes[i], joints3d=joints, floor=floor,
+                              depth_signs={s: int(np.sign(np.round(v, 12))) for s, v in zip(SEGMENT_NAMES, z)})
     return outcomes
 
 
@@ -56,3 +151,154 @@ def reconstruct_sequence(figures: list[Figure | str], library, *, progress=None,
             return stop.value
         if progress is not None:
             progress(done, total)
+
+
+# ---------------------------------------------------------------- the shot's person and views
+
+def shot_lengths(figures: list, results: list, percentile: float = 90.0) -> np.ndarray:
+    """One set of segment lengths (9,) for the person of a shot, from its frames' reconstructions.
+
+    A frame's lengths are its own estimate (core.proportions); their size varies with the frame's
+    scale, so each segment's share of the standing height is taken (the median over the frames,
+    both sides of a mirror pair together) at the median height. A segment seen at its full length
+    in some frames shows it there: a high percentile (not the maximum, which the labelling noise
+    biases) of its image length over the frame's scale bounds its length from below. Lengths the
+    figures give are kept.
+    """
+    own = np.array([bone_lengths(r.joints3d) for r in results])                  # (F, 9)
+    height = np.array([standing_height(l) for l in own])                         # (F,)
+    size = float(np.median(height))
+    share = own / height[:, None]
+    points = np.array([pixels_to_plane(f.points) for f in figures])
+    d = points[:, SEGMENT_CHILD] - points[:, SEGMENT_PARENT]
+    image = np.hypot(d[..., 0], d[..., 1]) / np.array([r.scale for r in results])[:, None] * (size / height)[:, None]
+    out = np.empty(len(SEGMENT_NAMES))
+    for g in np.unique(GROUP_OF):
+        members = GROUP_OF == g
+        out[members] = np.median(share[:, members]) * size
+        seen = image[:, members][np.isfinite(image[:, members])]
+        if len(seen):
+            out[members] = max(out[members][0], float(np.percentile(seen, percentile)))
+    given = [{n: f.segment_lengths[n] for n in SEGMENT_NAMES if n in f.segment_lengths} for f in figures]
+    for j, name in enumerate(SEGMENT_NAMES):
+        values = [g[name] for g in given if name in g]
+        if len(values) == len(figures):
+            out[j] = float(np.median(values))
+    return out
+
+
+def viterbi(unary: np.ndarray, transition: np.ndarray) -> np.ndarray:
+    """The best path: unary (T, S) costs, transition (T - 1, S, S) costs [from, to]. Returns (T,)."""
+    cost = unary[0].astype(np.float64)
+    back = np.zeros(unary.shape, dtype=np.int64)
+    for t in range(1, len(unary)):
+        total = cost[:, None] + transition[t - 1]
+        back[t] = np.argmin(total, axis=0)
+        cost = total[back[t], np.arange(unary.shape[1])] + unary[t]
+    path = np.empty(len(unary), dtype=np.int64)
+    path[-1] = int(np.argmin(cost))
+    for t in range(len(unary) - 1, 0, -1):
+        path[t - 1] = back[t, path[t]]
+    return path
+
+
+def root_direction_track(figures: list, rows: list, library, options: Options, switch: float) -> list:
+    """A root direction per figure: its own where it gives one; for "auto" figures the best path
+    over the eight views, a view's cost its table score below the frame's best, a change between
+    frames `switch` per 45 degrees (the figures that give one hold the path there). rows: the
+    figures to solve, in order (the others keep theirs)."""
+    views = [f.root_direction if isinstance(f, Figure) else None for f in figures]
+    if "auto" not in [views[i] for i in rows]:
+        return views
+    unary = np.zeros((len(rows), N_VIEWS))
+    for r, i in enumerate(rows):
+        if views[i] == "auto":
+            _, alpha, voting = figure_angles(figures[i])
+            best = np.array([retrieve(library, alpha, voting, k, 1, options.retrieval).scores[0]
+                             for k in range(1, N_VIEWS + 1)])
+            unary[r] = best.max() - best
+        else:
+            unary[r] = np.where(np.arange(1, N_VIEWS + 1) == views[i], 0.0, np.inf)
+    turn = np.abs(np.arange(N_VIEWS)[:, None] - np.arange(N_VIEWS)[None, :])
+    step = switch * np.minimum(turn, N_VIEWS - turn)
+    path = viterbi(unary, np.broadcast_to(step, (max(len(rows) - 1, 0), N_VIEWS, N_VIEWS)))
+    for r, i in enumerate(rows):
+        views[i] = int(path[r]) + 1
+    return views
+
+
+# ---------------------------------------------------------------- depth signs
+
+def _references(fig: Figure, result: Result, library, options: Options):
+    """The references the frame's depths were weighed with: (K, 14, 3) postures, (K,) weights."""
+    if options.rerank is None or not result.solve.references:
+        return result.pivotal_joints3d[None], np.ones(1)
+    plane, _, _ = figure_angles(fig)
+    lengths, girdle_scale, _ = segment_lengths_for(fig, library.segment_lengths[result.solve.proportions],
+                                                   options.proportions)
+    refs = np.array(result.solve.references)
+    fit = rerank(library, refs, plane, fig.visible, result.root_direction, lengths, girdle_scale,
+                 replace(options.rerank, keep=len(refs)))
+    return fit.joints, fit.weights
+
+
+def depth_sign_track(figures: list, results: list, library, options: Options,
+                     sequence: SequenceOptions) -> list:
+    """Each frame's depth signs {segment: +1 or -1}, a best path per segment over the frames
+    (see the module's docstring). figures and results: the frames with a posture, in order."""
+    joints = np.array([r.joints3d for r in results])                              # (F, 14, 3)
+    vec = joints[:, SEGMENT_CHILD] - joints[:, SEGMENT_PARENT]                    # (F, 9, 3)
+    length = np.linalg.norm(vec, axis=-1)
+    depth = np.abs(vec[..., 2])
+    share = depth / np.where(length > 0, length, 1.0)
+    spread = options.physical.reference_spread * length                           # as core.physical's
+    unary = np.zeros((len(results), len(SEGMENT_NAMES), 2))                       # signs (+1, -1)
+    for t, (fig, result) in enumerate(zip(figures, results)):
+        refs, weights = _references(fig, result, library, options)
+        z_ref = refs[:, SEGMENT_CHILD, 2] - refs[:, SEGMENT_PARENT, 2]             # (K, 9)
+        for s, sign in enumerate((1.0, -1.0)):
+            fit = np.exp(-(sign * depth[t] - z_ref) ** 2 / (2 * spread[t] ** 2)) * weights[:, None]
+            unary[t, :, s] = -np.log(np.maximum(fit.sum(0), 1e-300))
+    for j, name in enumerate(SEGMENT_NAMES[1:], start=1):
+        ok = []
+        for sign in (1.0, -1.0):
+            child = joints[:, SEGMENT_PARENT[j]] + vec[:, j] * [1.0, 1.0, 0.0]
+            child[:, 2] += sign * depth[:, j]
+            ok.append(segment_within_limits(joints, name, child))
+        for s in range(2):
+            unary[:, j, s] += sequence.sign_limits * (~ok[s] & ok[1 - s])
+    unary -= unary.min(-1, keepdims=True)
+    through = np.minimum(share[1:], share[:-1])                                  # (F - 1, 9)
+    paths = []
+    for j in range(len(SEGMENT_NAMES)):
+        change = sequence.sign_switch * through[:, j]
+        transition = np.zeros((len(results) - 1, 2, 2))
+        transition[:, 0, 1] = transition[:, 1, 0] = change
+        paths.append(viterbi(unary[:, j], transition))
+    return [{name: 1 if paths[j][t] == 0 else -1 for j, name in enumerate(SEGMENT_NAMES)}
+            for t in range(len(results))]
+
+
+# ---------------------------------------------------------------- one body
+
+def _one_body(outcomes: list, good: list, lengths: np.ndarray, smoothing: float, feet: list, options: Options):
+    """The frames' postures as one skeleton's, smoothed; feet on the floor in the frames `feet`.
+    Returns (joints per good frame, floor height or None per good frame)."""
+    joints = np.array([outcomes[i].joints3d for i in good])
+    skeleton = Skeleton.fit(joints, lengths)
+    # smoothing weighs neighbours by their distance in frames: the shot's missing frames leave gaps
+    span = np.arange(good[0], good[-1] + 1)
+    have = np.isin(span, good)
+    full = np.zeros((len(span), 14, 3))
+    full[np.array(good) - good[0]] = joints
+    rows = np.array(good) - good[0]
+    filled = full[rows[np.clip(np.searchsorted(rows, np.arange(len(span))), 0, len(rows) - 1)]]
+    posed = skeleton.rebuild(smooth(skeleton.pose(filled), smoothing, have))[rows]
+    floors = []
+    for r, i in enumerate(good):
+        floor = None
+        if i in feet:
+            posed[r], floor = environmental.feet_on_floor(posed[r], options.floor,
+                                                          1.0 / outcomes[i].scale if outcomes[i].scale > 0 else None)
+        floors.append(floor)
+    return list(posed), floors

@@ -267,16 +267,17 @@ def depth_sign_track(figures: list, results: list, library, options: Options,
             ok.append(segment_within_limits(joints, name, child))
         for s in range(2):
             unary[:, j, s] += sequence.sign_limits * (~ok[s] & ok[1 - s])
-    unary -= unary.min(-1, keepdims=True)
-    through = np.minimum(share[1:], share[:-1])                                  # (F - 1, 9)
-    paths = []
-    for j in range(len(SEGMENT_NAMES)):
-        change = sequence.sign_switch * through[:, j]
-        transition = np.zeros((len(results) - 1, 2, 2))
-        transition[:, 0, 1] = transition[:, 1, 0] = change
-        paths.append(viterbi(unary[:, j], transition))
-    return [{name: 1 if paths[j][t] == 0 else -1 for j, name in enumerate(SEGMENT_NAMES)}
-            for t in range(len(results))]
+    paths = [sign_path(unary[:, j], share[:, j], sequence.sign_switch) for j in range(len(SEGMENT_NAMES))]
+    return [{name: int(paths[j][t]) for j, name in enumerate(SEGMENT_NAMES)} for t in range(len(results))]
+
+
+def sign_path(unary: np.ndarray, share: np.ndarray, switch: float) -> np.ndarray:
+    """One segment's depth signs (F,) of +1 or -1 over the frames: the best path given each frame's
+    costs of the two signs (F, 2) [+1, -1] and the segment's depth share |z| / l (F,); a change
+    between two frames costs switch x the smaller share of the two (nothing where it is flat)."""
+    transition = np.zeros((max(len(unary) - 1, 0), 2, 2))
+    transition[:, 0, 1] = transition[:, 1, 0] = switch * np.minimum(share[1:], share[:-1])
+    return np.where(viterbi(unary - unary.min(-1, keepdims=True), transition) == 0, 1, -1)
 
 
 # ---------------------------------------------------------------- one body

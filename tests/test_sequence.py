@@ -1,0 +1,280 @@
+"""A shot in sequence mode (core.sequence) and on the command line (reconstruct-sequence).
+
+Shots are made here: a library posture blending into another while it turns, seen by one camera,
+projected with a little labelling noise.
+"""
+
+import contextlib
+import io
+import json
+from dataclasses import replace
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from core.body import (JOINT_INDEX as J, JOINTS, N_VIEWS, SEGMENT_CHILD, SEGMENT_NAMES, SEGMENT_PARENT,
+                       plane_to_pixels, view_angle, view_rotation)
+from core.bvh import forward_kinematics, read_bvh
+from core.cli import main
+from core.figure import Figure, figure_to_dict
+from core.library import PostureLibrary
+from core.reconstruct import Result, reconstruct
+from core.sequence import (SKIPPED, SequenceOptions, reconstruct_sequence, shot_lengths, sign_path, solve_shot,
+                           viterbi)
+from core.skeleton import Skeleton, bone_lengths, smooth
+from tests.postures import random_postures
+
+LIBRARY = PostureLibrary.from_joints(random_postures(300, seed=7), "random")
+K = 2
+
+
+def shot_truth(frames=12, a=3, b=40, turn=0.02):
+    """Camera-frame postures: posture a blending into posture b while turning by `turn` a frame."""
+    pa, pb = (LIBRARY.joints[i].astype(float) for i in (a, b))
+    out = []
+    for t in range(frames):
+        w = t / max(frames - 1, 1)
+        out.append(((1 - w) * pa + w * pb) @ view_rotation(view_angle(K) + turn * t).T)
+    return np.array(out)
+
+
+def shot_figures(truth, seed=0, noise=1.0):
+    rng = np.random.default_rng(seed)
+    figs = []
+    for t, joints in enumerate(truth):
+        pts = plane_to_pixels(joints[:, :2] * 300.0) + 500.0 + rng.normal(0, noise, (14, 2))
+        figs.append(Figure(f"frame{t}", pts, root_direction=K, width=1000, height=1000, frame=t))
+    return figs
+
+
+def girdle_lengths(joints):
+    return np.array([np.linalg.norm(joints[J[j]] - joints[J[a]]) for a, j in
+                     (("neck", "left_shoulder"), ("neck", "right_shoulder"), ("pelvis", "left_hip"),
+                      ("pelvis", "right_hip"))])
+
+
+@pytest.fixture(scope="module")
+def solved():
+    figs = shot_figures(shot_truth())
+    return figs, reconstruct_sequence(figs, LIBRARY)
+
+
+def test_sequence_mode_gives_one_skeleton_for_the_shot(solved):
+    _, outcomes = solved
+    assert all(isinstance(o, Result) for o in outcomes)
+    joints = np.array([o.joints3d for o in outcomes])
+    assert np.isfinite(joints).all()
+    lengths = bone_lengths(joints)
+    np.testing.assert_allclose(lengths, np.broadcast_to(lengths[0], lengths.shape), rtol=1e-9)
+    girdles = np.array([girdle_lengths(j) for j in joints])
+    np.testing.assert_allclose(girdles, np.broadcast_to(girdles[0], girdles.shape), rtol=1e-9)
+    # the girdles keep their shape too: the hips' line and the torso meet at one angle
+    skeleton = Skeleton.fit(joints, lengths[0])
+    np.testing.assert_allclose(skeleton.rebuild(skeleton.pose(joints)), joints, atol=1e-9)
+    # the depth signs said are the joints' own
+    for o in outcomes:
+        z = o.joints3d[SEGMENT_CHILD, 2] - o.joints3d[SEGMENT_PARENT, 2]
+        assert [o.depth_signs[n] for n in SEGMENT_NAMES] == np.sign(z).astype(int).tolist()
+
+
+def test_per_frame_mode_is_reconstruct():
+    figs = shot_figures(shot_truth(frames=4))
+    outcomes = reconstruct_sequence(figs, LIBRARY, sequence=SequenceOptions(per_frame=True))
+    for fig, outcome in zip(figs, outcomes):
+        alone = reconstruct(fig, LIBRARY)
+        np.testing.assert_array_equal(outcome.joints3d, alone.joints3d)
+        assert outcome.depth_signs == alone.depth_signs and outcome.pivotal == alone.pivotal
+
+
+def test_a_skipped_frame_and_an_unreadable_file_each_have_their_reason():
+    figs = shot_figures(shot_truth(frames=8))
+    figs[2] = Figure("skipped", np.full((14, 2), np.nan), skip=True, frame=2)
+    figs[4] = "cannot read a figure (no such file)"
+    outcomes = reconstruct_sequence(figs, LIBRARY)
+    assert outcomes[2] == SKIPPED and outcomes[4] == figs[4]
+    good = [o for o in outcomes if isinstance(o, Result)]
+    assert len(good) == 6
+    lengths = bone_lengths(np.array([o.joints3d for o in good]))
+    np.testing.assert_allclose(lengths, np.broadcast_to(lengths[0], lengths.shape), rtol=1e-9)
+
+
+def test_progress_runs_to_its_total_in_order():
+    figs = shot_figures(shot_truth(frames=5))
+    steps = list(solve_shot(figs, LIBRARY))
+    done = [d for d, _ in steps]
+    assert done == sorted(done) and done[-1] == steps[-1][1] and len({t for _, t in steps}) == 1
+
+
+def test_smoothing_keeps_bone_lengths_and_calms_jitter():
+    truth = shot_truth(frames=30, turn=0.01)
+    rng = np.random.default_rng(1)
+    noisy = truth + rng.normal(0, 0.01, truth.shape)
+    lengths = np.median(bone_lengths(noisy), axis=0)
+    skeleton = Skeleton.fit(noisy, lengths)
+    rough = skeleton.rebuild(skeleton.pose(noisy))
+    calm = skeleton.rebuild(smooth(skeleton.pose(noisy), 2.0))
+    np.testing.assert_allclose(bone_lengths(calm), np.broadcast_to(lengths, (30, 9)), rtol=1e-9)
+
+    def jitter(x):
+        return np.abs(x[2:] - 2 * x[1:-1] + x[:-2]).mean()
+    assert jitter(calm) < 0.5 * jitter(rough)
+    # no smoothing is no change
+    np.testing.assert_allclose(skeleton.rebuild(smooth(skeleton.pose(noisy), 0.0)), rough, atol=1e-12)
+
+
+def test_a_lone_wrong_sign_is_corrected_and_a_flip_through_flat_kept():
+    frames = 12
+    share = np.full(frames, 0.6)
+    unary = np.tile([0.0, 2.0], (frames, 1))        # +1 preferred ...
+    unary[6] = [1.5, 0.0]                           # ... but frame 6 alone prefers -1, deep out of the image
+    assert (sign_path(unary, share, switch=10.0) == 1).all()
+    # a real flip: the segment passes through flat at frame 6, and the frames after prefer -1
+    share = np.abs(np.linspace(-0.6, 0.6, frames))
+    unary[6:] = [1.5, 0.0]
+    path = sign_path(unary, share, switch=10.0)
+    assert (path[:6] == 1).all() and (path[6:] == -1).all()
+
+
+def test_viterbi_finds_the_cheapest_path():
+    rng = np.random.default_rng(3)
+    unary, transition = rng.uniform(0, 1, (5, 3)), rng.uniform(0, 1, (4, 3, 3))
+    path = viterbi(unary, transition)
+
+    def cost(p):
+        return unary[np.arange(5), p].sum() + sum(transition[t, p[t], p[t + 1]] for t in range(4))
+    every = np.array(np.meshgrid(*[range(3)] * 5, indexing="ij")).reshape(5, -1).T
+    assert np.isclose(cost(path), min(cost(p) for p in every))
+
+
+def test_a_root_direction_track_does_not_jump_for_a_slightly_better_bin():
+    views = np.arange(N_VIEWS)
+    unary = np.tile(np.minimum(np.abs(views - 2), N_VIEWS - np.abs(views - 2)) * 0.5, (10, 1))
+    unary[4] = 0.3 * (views != 6)                   # one frame's tables prefer the view opposite
+    turn = np.abs(views[:, None] - views[None, :])
+    step = np.broadcast_to(np.minimum(turn, N_VIEWS - turn) * 1.0, (9, N_VIEWS, N_VIEWS))
+    assert (viterbi(unary, step) == 2).all()
+
+
+def test_shot_lengths_are_the_frames_shares_at_their_median_size_and_the_image_bounds_them():
+    from core.body import SEGMENT_INDEX as S
+    truth = shot_truth(frames=9)
+    figs = shot_figures(truth, noise=0.0)
+    sizes = np.linspace(0.8, 1.2, 9)                  # each frame's own estimate at its own size
+    body = LIBRARY.joints[3].astype(float)
+    results = [SimpleNamespace(joints3d=body * c, scale=300.0 / c) for c in sizes]
+    own = bone_lengths(body)
+    pairs = np.array([own[[S[n], S[n.replace("left", "right")]]].mean() if "left" in n else
+                      own[[S[n], S[n.replace("right", "left")]]].mean() if "right" in n else own[S[n]]
+                      for n in SEGMENT_NAMES])
+    # one length per mirror pair, the frames' shares at their median size
+    np.testing.assert_allclose(shot_lengths(figs, results, percentile=0.0), pairs * np.median(sizes), rtol=1e-9)
+    # a segment the image shows longer than its estimate is at least its high percentile there
+    # (image length over the frame's scale, at the frame's size)
+    wide = [SimpleNamespace(joints3d=r.joints3d, scale=r.scale / 3) for r in results]
+    torso_px = np.array([np.linalg.norm(f.points[J["neck"]] - f.points[J["pelvis"]]) for f in figs])
+    seen = torso_px / np.array([r.scale for r in wide]) * np.median(sizes) / sizes
+    np.testing.assert_allclose(shot_lengths(figs, wide, percentile=90.0)[S["torso"]], np.percentile(seen, 90))
+    # lengths the figures give are kept exactly
+    given = [replace(f, segment_lengths={"torso": 0.61}) for f in figs]
+    assert shot_lengths(given, results)[S["torso"]] == 0.61
+
+
+# ------------------------------------------------------------------ the command line
+
+def run_main(argv):
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            status = main([str(a) for a in argv])
+        except SystemExit as exc:
+            status = exc.code
+    return status, out.getvalue(), err.getvalue()
+
+
+def write_shot(folder: Path, frames=8, own_frames=True, skip=(), bad=()):
+    lib = folder / "lib.npz"
+    LIBRARY.save(lib)
+    paths = []
+    for t, fig in enumerate(shot_figures(shot_truth(frames=frames))):
+        data = figure_to_dict(fig)
+        if not own_frames:
+            data.pop("frame")
+        else:
+            data["frame"] = 10 + 2 * t
+        if t in skip:
+            data = {"format": "posture-figure/1", "joints": {n: None for n in JOINTS}, "skip": True,
+                    **({"frame": 10 + 2 * t} if own_frames else {})}
+        if t in bad:
+            data["joints"]["neck"] = None
+        paths.append(folder / f"f{t}.json")
+        paths[-1].write_text(json.dumps(data))
+    return lib, paths
+
+
+def test_the_command_writes_one_line_per_figure_with_its_frame(tmp_path):
+    lib, paths = write_shot(tmp_path, skip=(3,))
+    out = tmp_path / "out.jsonl"
+    status, _, err = run_main(["reconstruct-sequence", *paths, "--library", lib, "-o", out])
+    assert status == 0 and err == ""          # a skipped frame is no bad input
+    lines = [json.loads(line) for line in out.read_text().splitlines()]
+    assert [line["frame"] for line in lines] == [10 + 2 * t for t in range(8)]
+    assert [line["figure"] for line in lines] == list(map(str, paths))
+    assert "error" in lines[3] and "joints3d" not in lines[3]
+    assert all("joints3d" in line for n, line in enumerate(lines) if n != 3)
+
+
+def test_a_bad_figure_is_an_error_line_and_the_shot_goes_on(tmp_path):
+    lib, paths = write_shot(tmp_path, own_frames=False, bad=(5,))
+    paths.insert(2, tmp_path / "missing.json")
+    status, stdout, err = run_main(["reconstruct-sequence", *paths, "--library", lib])
+    assert status == 2 and len(err.strip().splitlines()) == 2 and "Traceback" not in err
+    lines = [json.loads(line) for line in stdout.splitlines()]
+    assert [line["frame"] for line in lines] == list(range(9))   # positions, without their own frames
+    assert {n for n, line in enumerate(lines) if "error" in line} == {2, 6}
+    assert "neck" in lines[6]["error"] and str(paths[6]) in lines[6]["error"]
+
+
+def test_the_bvh_reads_back_as_the_json_lines(tmp_path):
+    lib, paths = write_shot(tmp_path, frames=6, skip=(0, 3))
+    out, bvh = tmp_path / "out.jsonl", tmp_path / "shot.bvh"
+    status, _, err = run_main(["reconstruct-sequence", *paths, "--library", lib, "-o", out, "--bvh", bvh,
+                               "--fps", "24"])
+    assert status == 0, err
+    motion = read_bvh(bvh)
+    assert np.isclose(motion.frame_time, 1 / 24) and motion.n_frames == 11     # frames 10 to 20
+    positions = forward_kinematics(motion)[:, [motion.names.index(n) for n in JOINTS]]
+    for line in map(json.loads, out.read_text().splitlines()):
+        if "joints3d" in line:
+            got = positions[line["frame"] - 10]
+            np.testing.assert_allclose(got, [line["joints3d"][n] for n in JOINTS], atol=1e-6)
+    # every frame, the skipped and the ones between figures too, has the shot's bone lengths
+    lengths = bone_lengths(positions)
+    np.testing.assert_allclose(lengths, np.broadcast_to(lengths[0], lengths.shape), rtol=1e-6)
+    assert np.isfinite(positions).all()
+
+
+@pytest.mark.parametrize("case", ["frames go back", "per-frame", "same file twice"])
+def test_a_bvh_that_cannot_be_written_stops_the_run_before_any_output(tmp_path, case):
+    lib, paths = write_shot(tmp_path, frames=4)
+    out, bvh = tmp_path / "out.jsonl", tmp_path / "shot.bvh"
+    argv = ["reconstruct-sequence", *paths, "--library", lib, "-o", out, "--bvh", bvh]
+    if case == "frames go back":
+        argv[1:5] = [paths[1], paths[0], paths[2], paths[3]]
+    elif case == "per-frame":
+        argv.append("--per-frame")
+    else:
+        argv[-1] = out
+    status, _, err = run_main(argv)
+    assert status == 2 and len(err.strip().splitlines()) == 1, err
+    assert not out.exists() and not bvh.exists()
+
+
+def test_per_frame_on_the_command_line_is_reconstruct(tmp_path):
+    lib, paths = write_shot(tmp_path, frames=3)
+    _, seq, _ = run_main(["reconstruct-sequence", *paths, "--library", lib, "--per-frame"])
+    _, alone, _ = run_main(["reconstruct", *paths, "--library", lib])
+    for a, b in zip(seq.splitlines(), alone.splitlines()):
+        a, b = json.loads(a), json.loads(b)
+        assert a["joints3d"] == b["joints3d"] and a["depth_signs"] == b["depth_signs"]

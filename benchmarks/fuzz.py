@@ -1,7 +1,8 @@
 """Random bad input against the command line, counted by outcome (issue: reliability).
 
 Runs N mutated cases (figures, contract-valid figures at odd sizes, places and cameras, libraries,
-positions files, BVH text, options; the strategies of tests/test_fuzz.py) through `core.cli.main` in process and prints how many ended in each outcome:
+positions files, BVH text, options, shots through reconstruct-sequence with --bvh; the strategies
+of tests/test_fuzz.py) through `core.cli.main` in process and prints how many ended in each outcome:
 exit 0 with strict finite JSON, exit 2 with one line per bad input, and the failures the contract
 forbids (exit 1, a traceback, a non-finite number, a clobbered path, a message of several lines).
 
@@ -23,14 +24,14 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from hypothesis import HealthCheck, Phase, given, seed, settings, strategies as st  # noqa: E402
 
-from tests.test_fuzz import (PREVIOUS, _strict, _finite_numbers, mutated_bvh, mutated_figure,  # noqa: E402
-                             mutated_library, plausible_figure, run_main, snapshot, valid_figure,
-                             write_case)
+from tests.test_fuzz import (PREVIOUS, _strict, _finite_numbers, bvh_is_sound, mutated_bvh,  # noqa: E402
+                             mutated_figure, mutated_library, plausible_figure, run_main, sequence_options,
+                             shot_figure, snapshot, valid_figure, write_case)
 
-KINDS = ("figures", "plausible", "library", "positions", "bvh")
+KINDS = ("figures", "plausible", "library", "positions", "bvh", "sequence", "plausible sequence")
 
 
-def outcome(status, stderr, outputs, before, after, n_inputs) -> str:
+def outcome(status, stderr, outputs, before, after, n_inputs, bvh=None) -> str:
     if "Traceback" in stderr:
         return "traceback"
     if status not in (0, 2):
@@ -47,6 +48,12 @@ def outcome(status, stderr, outputs, before, after, n_inputs) -> str:
                 return "non-finite or invalid JSON output"
     if status != 0 and any(after.get(k) != v for k, v in before.items()):
         return "clobbered path"
+    if bvh is not None and bvh.read_text() != PREVIOUS:
+        try:
+            if not bvh_is_sound(bvh):
+                return "non-finite BVH output"
+        except Exception:
+            return "unreadable BVH output"
     return f"exit {status}"
 
 
@@ -54,7 +61,7 @@ def case(data, *, kind, counts, keep=None):
     with tempfile.TemporaryDirectory() as d:
         d = Path(d)
         lib, out = d / "lib.npz", d / "out.jsonl"
-        n_inputs = 1
+        n_inputs, bvh = 1, None
         if kind in ("figures", "plausible"):
             lib, paths = write_case(d, data.draw(st.lists(
                 mutated_figure() if kind == "figures" else plausible_figure(), min_size=1, max_size=3)))
@@ -65,6 +72,14 @@ def case(data, *, kind, counts, keep=None):
             focal = data.draw(st.sampled_from(focal))
             argv += ["--assumed-focal", focal] if focal else []
             argv += ["--feet-on-floor"] if data.draw(st.booleans()) else []
+            n_inputs = len(paths)
+        elif kind in ("sequence", "plausible sequence"):     # one shot through reconstruct-sequence, --bvh
+            lib, paths = write_case(d, data.draw(st.lists(
+                shot_figure() if kind == "sequence" else plausible_figure(), min_size=1, max_size=4)))
+            bvh = d / "out.bvh"
+            bvh.write_text(PREVIOUS)
+            argv = ["reconstruct-sequence", *paths, "--library", lib, "-o", out, "--bvh", bvh,
+                    *sequence_options(data.draw, hostile=kind == "sequence")]
             n_inputs = len(paths)
         elif kind == "library":
             lib.write_bytes(data.draw(mutated_library()))
@@ -81,10 +96,11 @@ def case(data, *, kind, counts, keep=None):
             argv = ["build-library", d / "clip.bvh", "-o", out] + (["--unit", unit] if unit else [])
         if out.suffix == ".jsonl":
             out.write_text(PREVIOUS)
-        before = {k: v for k, v in snapshot(d).items() if k != out.name or out.suffix != ".jsonl"}
+        before = {k: v for k, v in snapshot(d).items()
+                  if (k != out.name or out.suffix != ".jsonl") and (bvh is None or k != bvh.name)}
         status, stdout, stderr = run_main(argv)
         written = [stdout] + ([out.read_text()] if out.suffix == ".jsonl" and out.read_text() != PREVIOUS else [])
-        result = outcome(status, stderr, written, before, snapshot(d), n_inputs)
+        result = outcome(status, stderr, written, before, snapshot(d), n_inputs, bvh)
         counts[(kind, result)] += 1
         if result not in ("exit 0", "exit 2"):
             print(f"  {kind}: {result}: {stderr.strip()[:300]}", file=sys.stderr)

@@ -214,7 +214,7 @@ def _image_shift(ankle, target, view, eye, pixel):
 
 
 def floor_targets(joints: np.ndarray, floor: str = "contact", up=(0.0, 1.0, 0.0), view=(0.0, 0.0, 1.0),
-                  eye=None, pixel=None) -> FloorTargets:
+                  eye=None, pixel=None, height: float | None = None) -> FloorTargets:
     """The floor, the feet in contact with it, and where each contact leg's ankle and knee go.
 
     joints: (14, 3) in any frame; up: the floor's normal in that frame (default the camera's up:
@@ -225,6 +225,8 @@ def floor_targets(joints: np.ndarray, floor: str = "contact", up=(0.0, 1.0, 0.0)
     focal length in pixels); with it, no contact ankle moves more than MAX_SHIFT_PX across its
     line of sight: the higher ankles are left raised instead, highest first. floor: "contact"
     (Posture) or "fulcrum" (the paper): see the module docstring. The hips never move.
+    height: the floor's height when it is known (a shot's floor, core.sequence; "contact" only):
+    the feet in contact are those within CONTACT of it (or below it), none when both are raised.
     """
     if floor not in FLOORS:
         raise ValueError(f"floor must be one of {FLOORS}, not {floor!r}")
@@ -245,14 +247,16 @@ def floor_targets(joints: np.ndarray, floor: str = "contact", up=(0.0, 1.0, 0.0)
             legs[s] = LegTarget(ankle, knee, _pole(hip, knee, ankle, leg_length(joints, s), forward), ok)
         return FloorTargets(height, up, legs, fulcrum)
     lengths = {s: leg_length(joints, s) for s in SIDES}
-    lowest = min(ankle_h.values())
+    given = height
+    lowest = min(ankle_h.values()) if given is None else given
     contact = sorted((s for s in SIDES if ankle_h[s] - lowest <= CONTACT * lengths[s]), key=ankle_h.get)
     while True:
         # where the contact feet are, but no lower than a contact leg reaches straight below its ankle
-        height = max([float(np.mean([ankle_h[s] for s in contact]))] +
-                     [_lowest_reach(joints, s, up, lengths[s]) for s in contact])
+        if given is None:
+            height = max([float(np.mean([ankle_h[s] for s in contact]))] +
+                         [_lowest_reach(joints, s, up, lengths[s]) for s in contact])
         legs = {s: _contact_leg(joints, s, up, height, view, eye, forward) for s in SIDES if s in contact}
-        if pixel is None or len(contact) == 1 or all(
+        if pixel is None or len(contact) == (0 if given is not None else 1) or all(
                 _image_shift(joints[J[f"{s}_ankle"]], leg.ankle, view, eye, pixel) <= MAX_SHIFT_PX
                 for s, leg in legs.items()):
             return FloorTargets(height, up, legs, None)
@@ -276,9 +280,10 @@ def knee_turn(hip, target, knee, wanted) -> float:
     return float(np.arctan2(np.dot(np.cross(have, want), axis), np.dot(have, want)))
 
 
-def feet_on_floor(joints: np.ndarray, floor: str = "contact", pixel: float | None = None):
+def feet_on_floor(joints: np.ndarray, floor: str = "contact", pixel: float | None = None,
+                  height: float | None = None):
     """The core's feet option in the camera frame (a level orthographic camera; pixel: the size
-    of one pixel, 1 / the scale s): (joints, floor height)."""
-    targets = floor_targets(joints, floor, pixel=pixel)
+    of one pixel, 1 / the scale s; height: the floor's, when known): (joints, floor height)."""
+    targets = floor_targets(joints, floor, pixel=pixel, height=height)
     return with_targets(joints, targets), targets.height
 

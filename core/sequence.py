@@ -14,23 +14,26 @@ given as a str is a frame whose file could not be read (its message is passed th
 
 Sequence mode solves the shot in three passes over its frames:
 
-1. every frame as `reconstruct` does: each frame's estimate of the person's lengths and its scale;
-2. every frame again with ONE set of segment lengths for the shot (shot_lengths: each segment's
-   median share of the standing height over the frames, never shorter than a high percentile of
-   its image length over the scale, which bounds it from below) and one root direction track
+1. frames spread over the shot (SequenceOptions.length_frames of them) as `reconstruct` does:
+   each one's estimate of the person's lengths (core.proportions) and its scale;
+2. every frame with ONE set of segment lengths for the shot (shot_lengths: each segment's median
+   share of the standing height over those frames, never shorter than a high percentile of its
+   image length over the scale, which bounds it from below) and one root direction track
    (root_direction_track: the figures' own, and for "auto" the best path over the eight views,
    a change of view costing in proportion to the turn);
-3. the depth signs chosen as a best path over the frames (depth_sign_track, Viterbi, per segment):
-   a frame's cost of a sign is how badly it fits the frame's references (the re-ranked
-   candidates core.physical weighs) and the joint limits; changing sign between two frames costs
-   in proportion to the segment's depth there, so a segment flips where it passes through flat,
+3. the depth signs as a best path over the frames (depth_sign_track, Viterbi, per segment): a
+   frame's cost of a sign is how badly it fits the frame's references (the re-ranked candidates
+   core.physical weighs, with its spread) and the joint limits; changing sign between two frames
+   costs in proportion to the segment's depth there, so a segment flips where it passes near flat,
    as a real one does, and not where one frame's references disagree. The frames whose signs the
-   path changes are solved again with those signs forced (core.reconstruct.resolve).
+   path changes are solved again with the path's signs forced (core.reconstruct.resolve).
 
-Then the postures become rotations of one skeleton (core.skeleton: the shot's lengths, one
-shape of the girdles), smoothed over neighbouring frames by a Gaussian of
-SequenceOptions.smoothing frames (rotations and directions, never positions, so bone lengths
-stay), and feet go on the floor where asked (core.environmental, contact chosen per frame).
+Then the postures become rotations of one skeleton (core.skeleton: the shot's lengths, one shape
+of the girdles), smoothed over neighbouring frames by a Gaussian of SequenceOptions.smoothing
+frames (rotations and directions, never positions, so bone lengths stay), and feet go on the
+shot's one floor where asked (shot_floor; core.environmental chooses the contact per frame).
+Parameters were chosen on the DEV split's clips (benchmarks/splits.py) with the sequence protocol
+(core.sequence_protocol).
 """
 
 from __future__ import annotations
@@ -61,7 +64,7 @@ class SequenceOptions:
     smoothing: float = 1.0          # Gaussian of the rotations' smoothing, in frames (0: none)
     length_frames: int = 24         # frames (spread over the shot) whose own estimates give its lengths
     length_percentile: float = 90.0  # a segment is at least this percentile of its image length / scale
-    sign_switch: float = 10.0       # cost of a depth sign change, x the segment's depth share |z| / l there
+    sign_switch: float = 15.0       # cost of a depth sign change, x the segment's depth share |z| / l there
     sign_limits: float = 3.0        # cost of a depth sign that breaks the segment's joint limit
     view_switch: float = 1.0        # "auto" root direction: cost of a change, per 45 degrees (table score units)
 
@@ -295,11 +298,24 @@ def _one_body(outcomes: list, good: list, lengths: np.ndarray, smoothing: float,
     rows = np.array(good) - good[0]
     filled = full[rows[np.clip(np.searchsorted(rows, np.arange(len(span))), 0, len(rows) - 1)]]
     posed = skeleton.rebuild(smooth(skeleton.pose(filled), smoothing, have))[rows]
-    floors = []
-    for r, i in enumerate(good):
-        floor = None
-        if i in feet:
-            posed[r], floor = environmental.feet_on_floor(posed[r], options.floor,
-                                                          1.0 / outcomes[i].scale if outcomes[i].scale > 0 else None)
-        floors.append(floor)
+    floors = [None] * len(good)
+    if feet:
+        rows = [r for r, i in enumerate(good) if i in feet]
+        for r, height in zip(rows, shot_floor(posed[rows], [outcomes[good[r]] for r in rows])):
+            scale = outcomes[good[r]].scale
+            posed[r], floors[r] = environmental.feet_on_floor(posed[r], options.floor,
+                                                              1.0 / scale if scale > 0 else None, height)
     return list(posed), floors
+
+
+def shot_floor(joints: np.ndarray, results: list) -> np.ndarray:
+    """The shot's one floor, as its height in each frame's joints (pelvis at the origin).
+
+    The camera is level and the floor flat, so the floor's height below the camera is one number
+    for the shot, and each frame's pelvis height above the camera's level is its image height
+    over the scale (v is measured down; the principal point's row only shifts that number). A
+    frame's lowest ankle puts the floor there; the shot's floor is their median (the lowest foot
+    is down in most frames of a shot, so a jump or a kick does not move it)."""
+    pelvis = np.array([-r.pelvis_px[1] / r.scale if r.scale > 0 else 0.0 for r in results])
+    lowest = np.minimum(joints[:, J["left_ankle"], 1], joints[:, J["right_ankle"], 1])
+    return float(np.median(lowest + pelvis)) - pelvis

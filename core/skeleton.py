@@ -108,7 +108,8 @@ def _weighted_sum(values: np.ndarray, weights: np.ndarray, kernel: np.ndarray) -
     out = np.zeros(values.shape)
     for d, k in zip(range(-half, half + 1), kernel):
         lo, hi = max(0, -d), min(len(values), len(values) - d)
-        out[lo:hi] += k * (w * values)[lo + d:hi + d]
+        if lo < hi:                                      # a window wider than the shot
+            out[lo:hi] += k * (w * values)[lo + d:hi + d]
     return out
 
 

@@ -239,6 +239,42 @@ def mutated_bvh(draw):
     return "\n".join(lines) + "\n"
 
 
+@st.composite
+def shot_figure(draw):
+    """A figure of a shot: mutated_figure's, with a frame number and a skip mark now and then."""
+    raw = draw(mutated_figure())
+    try:
+        data = json.loads(raw)
+    except (ValueError, RecursionError):
+        return raw
+    if isinstance(data, dict):
+        if draw(st.booleans()):
+            data["frame"] = draw(st.one_of(st.integers(-3, 40), st.sampled_from([10**9, 10**10]), json_leaf))
+        if draw(st.integers(0, 3)) == 0:
+            data["skip"] = draw(st.one_of(st.booleans(), json_leaf))
+    return json.dumps(data).encode()
+
+
+def sequence_options(draw, hostile=True):
+    """reconstruct-sequence's own options, plausible (and hostile)."""
+    argv = []
+    if draw(st.booleans()):
+        argv += ["--fps", draw(st.sampled_from(["24", "0.5"] + (["0", "-1", "nan", "1e9", "x"] if hostile else [])))]
+    if draw(st.booleans()):
+        argv += ["--smoothing", draw(st.sampled_from(["0", "2.5", "100"] + (["-1", "inf", "1e300"] if hostile else [])))]
+    for flag in ("--per-frame", "--feet-on-floor"):
+        if draw(st.integers(0, 3)) == 0:
+            argv.append(flag)
+    return argv
+
+
+def bvh_is_sound(path: Path, frames: int | None = None) -> bool:
+    """A written BVH reads back through core's reader with finite numbers only."""
+    from core.bvh import forward_kinematics, parse_bvh
+    motion = parse_bvh(path.read_text(), str(path))
+    return np.isfinite(forward_kinematics(motion)).all() and (frames is None or motion.n_frames == frames)
+
+
 # ------------------------------------------------------------------ properties
 
 def write_case(folder: Path, figures) -> tuple:
@@ -324,6 +360,68 @@ def test_build_library_from_fuzzed_bvh(text, unit):
         else:   # what was written is a sound library: it loads, and every posture is finite
             lib = np.load(out, allow_pickle=False)
             assert np.isfinite(lib["joints"]).all() and len(lib["joints"]) == 6
+
+
+@FUZZ
+@given(figures=st.lists(shot_figure(), min_size=1, max_size=4), data=st.data())
+def test_reconstruct_sequence_fuzzed_figures(figures, data):
+    with tempfile.TemporaryDirectory() as d:
+        d = Path(d)
+        lib, paths = write_case(d, figures)
+        out, bvh = d / "out.jsonl", d / "out.bvh"
+        out.write_text(PREVIOUS)
+        bvh.write_text(PREVIOUS)
+        before = snapshot(d)
+        argv = ["reconstruct-sequence", *paths, "--library", lib, "-o", out, "--bvh", bvh, *sequence_options(data.draw)]
+        status, stdout, stderr = run_main(argv)
+        assert_contract(status, stdout, stderr, len(paths), out_file=out)
+        after = snapshot(d)
+        assert {k: after[k] for k in before if k not in (out.name, bvh.name)} == \
+            {k: v for k, v in before.items() if k not in (out.name, bvh.name)}
+        if out.read_text() != PREVIOUS:      # written: one line per figure, in order, each with its frame
+            lines = [_strict(line) for line in out.read_text().splitlines()]
+            assert [line["figure"] for line in lines] == list(map(str, paths))
+            assert all(isinstance(line["frame"], int) for line in lines)
+        if bvh.read_text() != PREVIOUS:
+            assert bvh_is_sound(bvh)
+
+
+@settings(FUZZ, max_examples=20)
+@given(n=st.integers(1, 6), skip=st.sets(st.integers(0, 5)), hidden=st.lists(st.sampled_from(JOINTS[2:]), max_size=3),
+       turn=st.floats(-0.3, 0.3), smoothing=st.sampled_from(["0", "1", "3"]))
+def test_reconstruct_sequence_plausible_shots(n, skip, hidden, turn, smoothing):
+    """A shot of valid figures (some skipped, some joints hidden) is reconstructed, and its BVH holds
+    the JSON Lines' joints."""
+    from core.bvh import forward_kinematics, read_bvh
+    figures = []
+    for t in range(n):
+        fig = valid_figure(i=3, k=2, scale=300.0, frame=t)
+        truth = _LIBRARY.joints[3].astype(float) @ view_rotation(view_angle(2) + turn * t).T
+        fig["joints"] = {name: [float(p[0]), float(p[1])] for name, p in
+                         zip(JOINTS, plane_to_pixels(truth[:, :2] * 300.0) + 500)}
+        for name in hidden:
+            fig["joints"][name] = None
+        if t in skip:
+            fig = {"format": "posture-figure/1", "joints": {name: None for name in JOINTS}, "skip": True, "frame": t}
+        figures.append(json.dumps(fig).encode())
+    with tempfile.TemporaryDirectory() as d:
+        d = Path(d)
+        lib, paths = write_case(d, figures)
+        out, bvh = d / "out.jsonl", d / "out.bvh"
+        status, stdout, stderr = run_main(["reconstruct-sequence", *paths, "--library", lib, "-o", out, "--bvh", bvh,
+                                           "--smoothing", smoothing])
+        assert_contract(status, stdout, stderr, len(paths), out_file=out if out.exists() else None)
+        good = [t for t in range(n) if t not in skip]
+        assert status == (0 if good else 2) or "fewer than two limb segments" in stderr, stderr
+        if status == 0:
+            lines = [_strict(line) for line in out.read_text().splitlines()]
+            motion = read_bvh(bvh)
+            positions = forward_kinematics(motion)[:, [motion.names.index(name) for name in JOINTS]]
+            for line in lines:
+                if "joints3d" in line:
+                    np.testing.assert_allclose(positions[line["frame"]], [line["joints3d"][m] for m in JOINTS],
+                                               atol=1e-6)
+            assert np.isfinite(positions).all() and motion.n_frames == n
 
 
 # ------------------------------------------------------------------ output paths

@@ -278,3 +278,16 @@ def test_per_frame_on_the_command_line_is_reconstruct(tmp_path):
     for a, b in zip(seq.splitlines(), alone.splitlines()):
         a, b = json.loads(a), json.loads(b)
         assert a["joints3d"] == b["joints3d"] and a["depth_signs"] == b["depth_signs"]
+
+
+def test_feet_on_the_floor_of_the_shot_share_one_floor():
+    figs = shot_figures(shot_truth(frames=8))
+    outcomes = reconstruct_sequence(figs, LIBRARY, feet_on_floor=True)
+    # one floor: its height below the camera's level is the same in every frame
+    below = [o.floor - o.pelvis_px[1] / o.scale for o in outcomes]
+    np.testing.assert_allclose(below, below[0], atol=1e-9)
+    # a foot on it in most frames (a foot the image shows more than 10 px off it stays where it is)
+    on = [min(abs(o.joints3d[J[a], 1] - o.floor) for a in ("left_ankle", "right_ankle")) < 1e-6 for o in outcomes]
+    assert sum(on) >= len(on) / 2
+    lengths = bone_lengths(np.array([o.joints3d for o in outcomes]))
+    np.testing.assert_allclose(lengths, np.broadcast_to(lengths[0], lengths.shape), rtol=1e-9)

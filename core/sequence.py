@@ -25,8 +25,8 @@ Sequence mode solves the shot in three passes over its frames:
    frame's cost of a sign is how badly it fits the frame's references (the re-ranked candidates
    core.physical weighs, with its spread) and the joint limits; changing sign between two frames
    costs in proportion to the segment's depth there, so a segment flips where it passes near flat,
-   as a real one does, and not where one frame's references disagree. The frames whose signs the
-   path changes are solved again with the path's signs forced (core.reconstruct.resolve).
+   as a real one does, and not where one frame's references disagree. A segment whose sign the
+   path changes keeps its lean, mirrored in depth, as core.physical forces a sign (with_signs).
 
 Then the postures become rotations of one skeleton (core.skeleton: the shot's lengths, one shape
 of the girdles), smoothed over neighbouring frames by a Gaussian of SequenceOptions.smoothing
@@ -43,12 +43,13 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from . import environmental
-from .body import JOINT_INDEX as J, N_VIEWS, SEGMENT_CHILD, SEGMENT_NAMES, SEGMENT_PARENT, pixels_to_plane
+from .body import (GIRDLE_JOINTS, JOINT_INDEX as J, N_VIEWS, SEGMENT_CHILD, SEGMENT_NAMES, SEGMENT_PARENT,
+                   pixels_to_plane)
 from .errors import BadInput
 from .figure import Figure
 from .limits import segment_within_limits
 from .proportions import GROUP_OF, standing_height
-from .reconstruct import Options, Result, figure_angles, reconstruct, resolve, segment_lengths_for
+from .reconstruct import Options, Result, figure_angles, reconstruct, segment_lengths_for
 from .rerank import rerank
 from .retrieval import retrieve
 from .skeleton import Skeleton, bone_lengths, smooth
@@ -100,7 +101,7 @@ def solve_shot(figures, library, *, top_k: int = 10, feet_on_floor: bool | None 
         return outcomes
     # pass 1 on frames spread over the shot (the person's lengths need no more); should they all
     # fail, on the others until one does not
-    every = max(1, len(valid) // sequence.length_frames)
+    every = max(1, -(-len(valid) // sequence.length_frames))
     sample, rest = valid[::every], [i for i in valid if i not in set(valid[::every])]
     total = len(sample) + 2 * len(valid)
     first = []
@@ -129,11 +130,7 @@ def solve_shot(figures, library, *, top_k: int = 10, feet_on_floor: bool | None 
     good = [i for i in good if isinstance(outcomes[i], Result)]
     signs = depth_sign_track([shot[i] for i in good], [outcomes[i] for i in good], library, options, sequence)
     for step, (i, forced) in enumerate(zip(good, signs)):              # pass 3
-        result = outcomes[i]
-        if any(result.depth_signs[s] not in (0, forced[s]) for s in SEGMENT_NAMES):
-            again = _solve_one(resolve, shot[i], library, replace(result.solve, depth_signs=forced), top_k=top_k,
-                               feet_on_floor=feet_on_floor, options=options)
-            outcomes[i] = again if isinstance(again, Result) else result
+        outcomes[i] = with_signs(outcomes[i], forced)
         yield len(sample) + len(valid) + step + 1, total
     good = [i for i in good if isinstance(outcomes[i], Result)]
     feet = [i for i in good if (figures[i].feet_on_floor if feet_on_floor is None else feet_on_floor)]
@@ -272,6 +269,25 @@ def depth_sign_track(figures: list, results: list, library, options: Options,
             unary[:, j, s] += sequence.sign_limits * (~ok[s] & ok[1 - s])
     paths = [sign_path(unary[:, j], share[:, j], sequence.sign_switch) for j in range(len(SEGMENT_NAMES))]
     return [{name: int(paths[j][t]) for j, name in enumerate(SEGMENT_NAMES)} for t in range(len(results))]
+
+
+def with_signs(result: Result, signs: dict) -> Result:
+    """The result with those depth signs: each segment whose sign differs keeps its image direction
+    and lean, mirrored in depth (as core.physical forces a sign), and what hangs from it follows."""
+    joints = result.joints3d
+    vec = joints[SEGMENT_CHILD] - joints[SEGMENT_PARENT]
+    flip = np.array([result.depth_signs[n] not in (0, signs[n]) for n in SEGMENT_NAMES])
+    if not flip.any():
+        return result
+    vec[flip, 2] *= -1.0
+    out = np.zeros_like(joints)
+    out[J["neck"]] = vec[0]
+    for anchor, joint in GIRDLE_JOINTS:          # the girdle's offsets ride on the torso
+        out[J[joint]] = out[J[anchor]] + joints[J[joint]] - joints[J[anchor]]
+    for j in range(1, len(SEGMENT_NAMES)):
+        out[SEGMENT_CHILD[j]] = out[SEGMENT_PARENT[j]] + vec[j]
+    forced = {n: signs[n] if result.depth_signs[n] else 0 for n in SEGMENT_NAMES}
+    return replace(result, joints3d=out, depth_signs=forced, solve=replace(result.solve, depth_signs=dict(signs)))
 
 
 def sign_path(unary: np.ndarray, share: np.ndarray, switch: float) -> np.ndarray:

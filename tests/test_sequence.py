@@ -291,3 +291,19 @@ def test_feet_on_the_floor_of_the_shot_share_one_floor():
     assert sum(on) >= len(on) / 2
     lengths = bone_lengths(np.array([o.joints3d for o in outcomes]))
     np.testing.assert_allclose(lengths, np.broadcast_to(lengths[0], lengths.shape), rtol=1e-9)
+
+
+def test_a_sign_changed_by_the_path_mirrors_the_segment_in_depth_and_carries_what_hangs_from_it():
+    from core.sequence import with_signs
+    result = reconstruct(shot_figures(shot_truth(frames=1))[0], LIBRARY)
+    signs = dict(result.depth_signs)
+    name = next(n for n in ("left_upper_leg", "right_upper_leg", "left_upper_arm") if signs[n])
+    signs[name] = -signs[name]
+    flipped = with_signs(result, signs)
+    before, after = (r.joints3d[SEGMENT_CHILD] - r.joints3d[SEGMENT_PARENT] for r in (result, flipped))
+    j = SEGMENT_NAMES.index(name)
+    np.testing.assert_allclose(after[j], before[j] * [1, 1, -1])
+    others = [i for i in range(9) if i != j]
+    np.testing.assert_allclose(after[others], before[others])      # every other segment as it was
+    assert flipped.depth_signs[name] == signs[name] and flipped.solve.depth_signs == signs
+    assert with_signs(result, result.depth_signs) is result

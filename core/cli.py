@@ -205,9 +205,10 @@ def cmd_reconstruct_sequence(args):
     if args.bvh:
         _check_bvh_frames(frames)
     library = open_library([args.library], allow_build=False)
-    outcomes = reconstruct_sequence(figures, library, progress=Progress("frame"), top_k=args.top_k,
+    outcomes = reconstruct_sequence(figures, library, progress=Progress("solving"), top_k=args.top_k,
                                     feet_on_floor=True if args.feet_on_floor else None, options=options,
-                                    sequence=SequenceOptions(per_frame=args.per_frame, smoothing=args.smoothing))
+                                    sequence=SequenceOptions(per_frame=args.per_frame, **(
+                                        {} if args.smoothing is None else {"smoothing": args.smoothing})))
     lines, status = [], 0
     for path, frame, outcome in zip(args.figures, frames, outcomes):
         line, code = _sequence_line(path, frame, outcome)
@@ -403,8 +404,8 @@ def build_parser() -> argparse.ArgumentParser:
                                                     "figure's frame number to the last's)")
     p.add_argument("--fps", type=_fps, default=30.0, help="the BVH's frames per second (default 30)")
     p.add_argument("--feet-on-floor", action="store_true", help="apply the feet-floor constraint to every frame")
-    p.add_argument("--smoothing", type=_smoothing, default=1.0, metavar="S",
-                   help="smooth rotations over a Gaussian of S frames (default 1; 0: none)")
+    p.add_argument("--smoothing", type=_smoothing, metavar="S",
+                   help="smooth rotations over a Gaussian of S frames (default: sequence mode's, 1; 0: none)")
     p.add_argument("--per-frame", action="store_true", help="every frame on its own, as reconstruct does")
     p.add_argument("--top-k", type=_count, default=10, help="candidates listed per frame (default 10)")
     p.add_argument("--method", choices=METHODS, default="posture", help="posture (default) or paper")

@@ -90,7 +90,6 @@ def _solve_one(solve, *args, **kwargs):
 def solve_shot(figures, library, *, top_k: int = 10, feet_on_floor: bool | None = None,
                options: Options = Options(), sequence: SequenceOptions = SequenceOptions()):
     figures = list(figures)
-    n = len(figures)
     outcomes = [fig if isinstance(fig, str) else SKIPPED if fig.skip else None for fig in figures]
     valid = [i for i, o in enumerate(outcomes) if o is None]
     if sequence.per_frame:
@@ -102,7 +101,8 @@ def solve_shot(figures, library, *, top_k: int = 10, feet_on_floor: bool | None 
     # pass 1 on frames spread over the shot (the person's lengths need no more); should they all
     # fail, on the others until one does not
     every = max(1, -(-len(valid) // sequence.length_frames))
-    sample, rest = valid[::every], [i for i in valid if i not in set(valid[::every])]
+    sample = valid[::every]
+    rest = sorted(set(valid) - set(sample))
     total = len(sample) + 2 * len(valid)
     first = []
     for step, i in enumerate(sample + rest):
@@ -128,11 +128,12 @@ def solve_shot(figures, library, *, top_k: int = 10, feet_on_floor: bool | None 
                                  options=options)
         yield len(sample) + step + 1, total
     good = [i for i in good if isinstance(outcomes[i], Result)]
+    if not good:
+        return outcomes
     signs = depth_sign_track([shot[i] for i in good], [outcomes[i] for i in good], library, options, sequence)
     for step, (i, forced) in enumerate(zip(good, signs)):              # pass 3
         outcomes[i] = with_signs(outcomes[i], forced)
         yield len(sample) + len(valid) + step + 1, total
-    good = [i for i in good if isinstance(outcomes[i], Result)]
     feet = [i for i in good if (figures[i].feet_on_floor if feet_on_floor is None else feet_on_floor)]
     for i, joints, floor in zip(good, *_one_body(outcomes, good, lengths, sequence.smoothing, feet, options)):
         z = joints[SEGMENT_CHILD, 2] - joints[SEGMENT_PARENT, 2]

@@ -140,7 +140,7 @@ def cmd_reconstruct(args):
     return status
 
 
-MAX_BVH_FRAMES = 1_000_000      # --bvh: frames between the shot's first and last (9 hours at 30 fps)
+MAX_BVH_FRAMES = 100_000        # --bvh: frames from the shot's first to its last (55 minutes at 30 fps, 50 MB)
 
 
 def _shot_frames(figures) -> list:

@@ -67,7 +67,7 @@ class SequenceOptions:
     length_percentile: float = 90.0  # a segment is at least this percentile of its image length / scale
     sign_switch: float = 15.0       # cost of a depth sign change, x the segment's depth share |z| / l there
     sign_limits: float = 3.0        # cost of a depth sign that breaks the segment's joint limit
-    view_switch: float = 1.0        # "auto" root direction: cost of a change, per 45 degrees (table score units)
+    view_switch: float = 3.0        # "auto" root direction: cost of a change, per 45 degrees (table score units)
 
 
 def _failure(exc: Exception) -> str:

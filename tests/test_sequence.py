@@ -307,3 +307,12 @@ def test_a_sign_changed_by_the_path_mirrors_the_segment_in_depth_and_carries_wha
     np.testing.assert_allclose(after[others], before[others])      # every other segment as it was
     assert flipped.depth_signs[name] == signs[name] and flipped.solve.depth_signs == signs
     assert with_signs(result, result.depth_signs) is result
+
+
+def test_auto_root_directions_follow_one_track():
+    figs = [replace(f, root_direction="auto") for f in shot_figures(shot_truth(frames=10))]
+    views = [o.root_direction for o in reconstruct_sequence(figs, LIBRARY)]
+    # the track turns at most once a frame by one view, and changes at most twice over the shot
+    turns = [min(abs(a - b), N_VIEWS - abs(a - b)) for a, b in zip(views, views[1:])]
+    assert all(isinstance(k, int) and 1 <= k <= N_VIEWS for k in views)
+    assert max(turns) <= 1 and sum(t > 0 for t in turns) <= 2

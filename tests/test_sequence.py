@@ -255,13 +255,17 @@ def test_the_bvh_reads_back_as_the_json_lines(tmp_path):
     assert np.isfinite(positions).all()
 
 
-@pytest.mark.parametrize("case", ["frames go back", "per-frame", "same file twice"])
+@pytest.mark.parametrize("case", ["frames go back", "too many frames", "per-frame", "same file twice"])
 def test_a_bvh_that_cannot_be_written_stops_the_run_before_any_output(tmp_path, case):
     lib, paths = write_shot(tmp_path, frames=4)
     out, bvh = tmp_path / "out.jsonl", tmp_path / "shot.bvh"
     argv = ["reconstruct-sequence", *paths, "--library", lib, "-o", out, "--bvh", bvh]
     if case == "frames go back":
         argv[1:5] = [paths[1], paths[0], paths[2], paths[3]]
+    elif case == "too many frames":
+        data = json.loads(paths[3].read_text())
+        data["frame"] = 10**6
+        paths[3].write_text(json.dumps(data))
     elif case == "per-frame":
         argv.append("--per-frame")
     else:

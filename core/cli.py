@@ -405,7 +405,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--fps", type=_fps, default=30.0, help="the BVH's frames per second (default 30)")
     p.add_argument("--feet-on-floor", action="store_true", help="apply the feet-floor constraint to every frame")
     p.add_argument("--smoothing", type=_smoothing, metavar="S",
-                   help="smooth rotations over a Gaussian of S frames (default: sequence mode's, 1; 0: none)")
+                   help="smooth rotations over a Gaussian of S frames (default: sequence mode's, 1.5; 0: none)")
     p.add_argument("--per-frame", action="store_true", help="every frame on its own, as reconstruct does")
     p.add_argument("--top-k", type=_count, default=10, help="candidates listed per frame (default 10)")
     p.add_argument("--method", choices=METHODS, default="posture", help="posture (default) or paper")

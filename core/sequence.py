@@ -62,7 +62,7 @@ INTERNAL = "internal error"
 class SequenceOptions:
     """How a shot is solved."""
     per_frame: bool = False         # True: every frame on its own, as `reconstruct` does
-    smoothing: float = 1.0          # Gaussian of the rotations' smoothing, in frames (0: none)
+    smoothing: float = 1.5          # Gaussian of the rotations' smoothing, in frames (0: none)
     length_frames: int = 24         # frames (spread over the shot) whose own estimates give its lengths
     length_percentile: float = 90.0  # a segment is at least this percentile of its image length / scale
     sign_switch: float = 15.0       # cost of a depth sign change, x the segment's depth share |z| / l there

@@ -78,8 +78,9 @@ def local_rotations(skeleton: Skeleton, joints: np.ndarray) -> dict:
     skeleton (core.skeleton's rebuild): name -> rotations."""
     world = {"pelvis": pelvis_axes(joints), "neck": chest_axes(joints)}
     local = {"pelvis": world["pelvis"], "neck": np.swapaxes(world["pelvis"], -1, -2) @ world["neck"]}
-    for name, parent, rest, _ in _joint_tree(skeleton)[2:]:
-        children = [t for t in _joint_tree(skeleton) if t[1] == name]
+    tree = _joint_tree(skeleton)
+    for name, parent, _, _ in tree[2:]:
+        children = [t for t in tree if t[1] == name]
         if not children:                                   # wrists and ankles: their End Sites follow
             world[name], local[name] = world[parent], np.broadcast_to(np.eye(3), world[parent].shape)
             continue

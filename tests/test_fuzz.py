@@ -262,7 +262,7 @@ def sequence_options(draw, hostile=True):
         argv += ["--fps", draw(st.sampled_from(["24", "0.5"] + (["0", "-1", "nan", "1e9", "x"] if hostile else [])))]
     if draw(st.booleans()):
         argv += ["--smoothing", draw(st.sampled_from(["0", "2.5", "100"] + (["-1", "inf", "1e300"] if hostile else [])))]
-    for flag in ("--per-frame", "--feet-on-floor"):
+    for flag in ("--per-frame", "--feet-on-floor") if hostile else ("--feet-on-floor",):   # --per-frame: no --bvh
         if draw(st.integers(0, 3)) == 0:
             argv.append(flag)
     return argv

@@ -1,30 +1,25 @@
-"""The skeleton over the photo: overlay lines between the markers (gpu module), and a ring around
-each marker a detector was unsure of."""
+"""The skeleton over the photo: overlay lines between the markers (gpu module), a ring around
+each marker a detector was unsure of, and the person box the detector looks in."""
 
 import math
 
 import bpy
 
+from ..core.errors import BadInput
 from .physical_links import LINKS
-from .scene import joint_side, marker_objects
+from .scene import image_plane, joint_side, marker_confidence, marker_depth, marker_objects
 
 COLOURS = {"left": (0.25, 0.6, 1.0, 1.0), "right": (1.0, 0.35, 0.25, 1.0), "centre": (1.0, 0.85, 0.2, 1.0)}
 FLAG_COLOUR = (1.0, 0.2, 0.9, 1.0)
-# a marker's detector confidence and where the detector put it (ID properties, operators/detect.py)
-CONFIDENCE_KEY, PLACED_KEY, FLAG_BELOW = "posture_confidence", "posture_detected_at", 0.5
+BOX_COLOUR = (0.3, 1.0, 0.4, 1.0)
+FLAG_BELOW = 0.5         # a marker the detector was less sure of is checked first (issue 11)
 _handle = None
 
 
 def flagged_markers(scene) -> list:
     """The markers to check first: placed by the detector below FLAG_BELOW and not moved since."""
-    out = []
-    for ob in marker_objects(scene).values():
-        placed = ob.get(PLACED_KEY)
-        if ob.posture.hidden or ob.get(CONFIDENCE_KEY, 1.0) >= FLAG_BELOW or placed is None:
-            continue
-        if max(abs(a - b) for a, b in zip(placed, ob.location)) < 1e-6:
-            out.append(ob)
-    return out
+    return [ob for ob in marker_objects(scene).values()
+            if not ob.posture.hidden and marker_confidence(ob) < FLAG_BELOW]
 
 
 def flag_rings(scene, segments=16) -> list:
@@ -40,6 +35,20 @@ def flag_rings(scene, segments=16) -> list:
                 for t in (2 * math.pi * i / segments for i in range(segments + 1))]
         out += [(tuple(a), tuple(b)) for a, b in zip(ring, ring[1:])]
     return out
+
+
+def box_lines(scene) -> list:
+    """[(p0, p1)] in world space: the person box's four sides on the image plane, where it is on."""
+    s = scene.posture
+    if not s.use_box:
+        return []
+    try:
+        plane = image_plane(scene)
+    except BadInput:                     # no reference camera (yet): nothing to draw on
+        return []
+    (x0, y0), (x1, y1) = s.box_min, s.box_max
+    corners = [plane.pixels_to_world(uv, marker_depth(plane)) for uv in ((x0, y0), (x1, y0), (x1, y1), (x0, y1))]
+    return [(tuple(a), tuple(b)) for a, b in zip(corners, corners[1:] + corners[:1])]
 
 
 def skeleton_lines(scene):
@@ -60,7 +69,8 @@ def draw_skeleton():
     scene = context.scene
     if scene is None or not hasattr(scene, "posture"):
         return
-    lines = skeleton_lines(scene) + [(p0, p1, FLAG_COLOUR) for p0, p1 in flag_rings(scene)]
+    lines = (skeleton_lines(scene) + [(p0, p1, FLAG_COLOUR) for p0, p1 in flag_rings(scene)]
+             + [(p0, p1, BOX_COLOUR) for p0, p1 in box_lines(scene)])
     if not lines:
         return
     import gpu
@@ -73,7 +83,7 @@ def draw_skeleton():
     shader.bind()
     shader.uniform_float("viewportSize", size)
     shader.uniform_float("lineWidth", 3.0)
-    for colour in (*COLOURS.values(), FLAG_COLOUR):
+    for colour in (*COLOURS.values(), FLAG_COLOUR, BOX_COLOUR):
         coords = [p for p0, p1, c in lines if c == colour for p in (p0, p1)]
         if not coords:
             continue

@@ -1,9 +1,11 @@
 """Settings, on the data they belong to (Rigify's habit).
 
 Scene.posture          the reference photo (or sequence, or movie), its camera, the root direction, the
-                       library source, the shot's skipped frames, and (.result) the scene's last
+                       library source, the shot's skipped frames, the person box of the detector,
+                       and (.result) the scene's last
                        reconstruction: saved and undone with it
-Object.posture         per object: what a Posture helper object is (marker, image, IK helper)
+Object.posture         per object: what a Posture helper object is (marker, image, IK helper), a
+                       marker's detector confidence
                        and, on armatures, the bone mapping, how the torso is shared and whether
                        the rig has the person's proportions
 WindowManager.posture  session state, of no file: the library in memory (it survives File > Open
@@ -133,6 +135,12 @@ class POSTURE_PG_object(bpy.types.PropertyGroup):
     joint: StringProperty(name="Joint", description="The joint this marker stands for")
     hidden: BoolProperty(name="Hidden", description="The joint is not visible in the photo (keyed per frame "
                                                     "in a shot)")
+    # a detector's marker (operators/detect.py; keyed per frame in a shot): its confidence holds while
+    # the marker stays where the detector put it (scene.marker_confidence)
+    confidence: FloatProperty(name="Confidence", default=1.0, min=0.0, max=1.0,
+                              description="How sure the 2D pose detector was of this joint (1: placed by hand)")
+    detected_at: FloatVectorProperty(name="Detected At", size=3, subtype='TRANSLATION',
+                                     description="The location the detector gave the marker")
     # armatures
     rig_preset: EnumProperty(name="Rig", items=RIG_PRESET_ITEMS, default='AUTO',
                              description="How bones are found for the nine segments")
@@ -165,6 +173,14 @@ class POSTURE_PG_scene(bpy.types.PropertyGroup):
     clip: PointerProperty(name="Tracking Clip", type=bpy.types.MovieClip,
                           description="The reference as a movie clip, for Blender's tracker")
     shot_info: StringProperty(name="Shot", description="The last Reconstruct Sequence")
+    # the person to detect (Detect Markers): two corners in the image's pixels (top-left origin)
+    use_box: BoolProperty(name="Person Box", default=False,
+                          description="Detect Markers looks for the person inside this box (in a shot: on its "
+                                      "first frame, then the person of the frame before)")
+    box_min: FloatVectorProperty(name="Box From (px)", size=2, default=(0.0, 0.0),
+                                 description="The box's top-left corner, pixels from the image's top-left")
+    box_max: FloatVectorProperty(name="Box To (px)", size=2, default=(0.0, 0.0),
+                                 description="The box's bottom-right corner, pixels from the image's top-left")
     image_width: IntProperty(name="Width", description="Reference image width in pixels", default=0, min=0)
     image_height: IntProperty(name="Height", description="Reference image height in pixels", default=0, min=0)
     projection: EnumProperty(

@@ -259,11 +259,14 @@ def place_image_empty(scene, image):
     return ob
 
 
+SEQUENCE_NAME = re.compile(r"^(.*?)(\d+)(\.[^.]*)?$")     # head, number, suffix
+
+
 def sequence_numbers(path) -> tuple[int, int]:
     """(the number in the file's name, how many files of consecutive numbers follow from it) of a
     numbered image sequence (frame_0001.png, frame_0002.png, ...); (1, 1) for a name without one."""
     folder, name = os.path.split(path)
-    m = re.match(r"^(.*?)(\d+)(\.[^.]*)?$", name)
+    m = SEQUENCE_NAME.match(name)
     if m is None:
         return 1, 1
     head, digits, tail = m.group(1), m.group(2), m.group(3) or ""
@@ -272,6 +275,17 @@ def sequence_numbers(path) -> tuple[int, int]:
     while os.path.isfile(os.path.join(folder, f"{head}{first + count:0{len(digits)}d}{tail}")):
         count += 1
     return first, count
+
+
+def sequence_paths(path) -> list[str]:
+    """The files of a numbered image sequence from `path` on (sequence_numbers' count of them)."""
+    folder, name = os.path.split(path)
+    m = SEQUENCE_NAME.match(name)
+    if m is None:
+        return [path]
+    head, digits, tail = m.group(1), m.group(2), m.group(3) or ""
+    first, count = sequence_numbers(path)
+    return [os.path.join(folder, f"{head}{n:0{len(digits)}d}{tail}") for n in range(first, first + count)]
 
 
 def follow_scene_frame(ob, scene):
@@ -355,8 +369,9 @@ def marker_depth(plane: ImagePlane) -> float:
     return plane.distance * 0.999
 
 
-def write_markers(scene, points, plane: ImagePlane | None = None):
-    """Create or move the 14 markers to `points` (pixels; NaN = hidden, keeps its position)."""
+def write_markers(scene, points, plane: ImagePlane | None = None, confidence=None):
+    """Create or move the 14 markers to `points` (pixels; NaN = hidden, keeps its position); with a
+    detector's (14,) `confidence`, each keeps it for as long as it stays where it is put."""
     plane = plane or image_plane(scene)
     coll = posture_collection(scene)
     markers = marker_objects(scene)
@@ -375,8 +390,20 @@ def write_markers(scene, points, plane: ImagePlane | None = None):
         ob.posture.hidden = hidden
         if not hidden:
             set_marker_pixels(ob, uv, plane)
+        if confidence is not None:
+            ob.posture.confidence = float(confidence[i])
+            ob.posture.detected_at = ob.location
         _style_marker(ob, plane)
     return marker_objects(scene)
+
+
+def marker_confidence(ob) -> float:
+    """The detector's confidence in a marker while it stays where the detector put it; 1 once the
+    artist has moved it (they placed it)."""
+    p = ob.posture
+    if max(abs(a - b) for a, b in zip(p.detected_at, ob.location)) < 1e-6:
+        return p.confidence
+    return 1.0
 
 
 def set_marker_pixels(ob, uv, plane: ImagePlane):
@@ -400,11 +427,16 @@ def root_direction_value(scene):
     return "auto" if rd == 'AUTO' else int(rd)
 
 
-def figure_dict_from_scene(scene, segment_lengths=None, plane: ImagePlane | None = None, points=None) -> dict:
-    """The figure of the markers as they are (or of `points`, (14, 2) pixels: a frame of a shot)."""
+def figure_dict_from_scene(scene, segment_lengths=None, plane: ImagePlane | None = None, points=None,
+                           confidence=None) -> dict:
+    """The figure of the markers as they are, with their confidences (marker_confidence); or of
+    `points`, (14, 2) pixels, and `confidence`, (14,) or None for sure joints: a frame of a shot."""
     s = scene.posture
     plane = plane or image_plane(scene)
-    points = read_markers(scene, plane) if points is None else points
+    if points is None:
+        points = read_markers(scene, plane)
+        markers = marker_objects(scene)
+        confidence = [marker_confidence(markers[n]) for n in JOINTS]
     image = {"width": s.image_width, "height": s.image_height}
     if s.image is not None and s.image.filepath:
         image["path"] = bpy.path.abspath(s.image.filepath)
@@ -415,6 +447,8 @@ def figure_dict_from_scene(scene, segment_lengths=None, plane: ImagePlane | None
         "joints": {n: (None if np.isnan(p[0]) else [float(p[0]), float(p[1])]) for n, p in zip(JOINTS, points)},
         "feet_on_floor": bool(s.feet_on_floor),
     }
+    if confidence is not None and min(confidence) < 1.0:
+        data["confidence"] = {n: float(c) for n, c in zip(JOINTS, confidence)}
     if segment_lengths:
         data["segment_lengths"] = {n: float(segment_lengths[n]) for n in SEGMENT_NAMES if n in segment_lengths}
     if s.camera is not None and s.camera.data.type == 'PERSP':

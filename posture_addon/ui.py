@@ -45,7 +45,19 @@ class POSTURE_PT_markers(_Panel, bpy.types.Panel):
         layout = self.layout
         col = layout.column(align=True)
         col.operator("posture.place_markers", icon='RESTRICT_SELECT_OFF')
-        col.operator("posture.detect_markers", icon='VIEWZOOM')
+        s = context.scene.posture
+        row = col.row(align=True)
+        row.operator("posture.detect_markers", icon='VIEWZOOM')
+        if s.reference_frames > 1:
+            row.operator("posture.detect_markers", text="All Frames", icon='RENDER_ANIMATION').all_frames = True
+        row = col.row(align=True)
+        row.prop(s, "use_box", text="")
+        row.operator("posture.set_person_box", icon='SELECT_SET').source = 'DRAW'
+        row.operator("posture.set_person_box", text="", icon='PIVOT_BOUNDBOX').source = 'MARKERS'
+        if s.use_box:
+            sub = col.row(align=True)
+            sub.prop(s, "box_min", text="")
+            sub.prop(s, "box_max", text="")
         col.operator("posture.swap_left_right", icon='ARROW_LEFTRIGHT')
         row = col.row(align=True)
         row.operator("posture.import_figure", icon='IMPORT')

@@ -1,4 +1,5 @@
-"""Step 2, automatic: Detect Markers on the reference image with the optional 2D pose detector (issue 11).
+"""Step 2, automatic: Detect Markers on the reference image, or on the frames of a movie or image
+sequence reference, with the optional 2D pose detector (issue 11; a shot: issue 10).
 
 The detector (core.detect: MediaPipe Pose 0.10.21 and OpenCV) runs in Blender's process when it can
 be imported there and no other add-on has loaded a protobuf it cannot live with (>= 5: Blender
@@ -8,8 +9,15 @@ requirements-detect.txt, such as the repository's .venv after `make setup-detect
 process, where no other add-on's packages reach it.
 
 Joints the detector writes as null become hidden markers. Each marker keeps the detector's
-confidence and the place it was put as ID properties; draw.py rings the ones below 0.5 that have
-not been moved since, so the artist checks those first.
+confidence and the place it was put (Object.posture.confidence, .detected_at); draw.py rings the
+ones below 0.5 that have not been moved since, so the artist checks those first.
+
+On a shot's frames (ShotDetect) the detector follows the person from frame to frame as `core
+detect` does through a movie, a few frames per timer event of the modal operator (Esc cancels), or
+to the end from a script. Nothing changes in the scene until every frame is detected; then the
+markers, their hidden state, confidence and detected place are keyed per frame in bulk (shot.py,
+keying.set_keys), and a frame without a person becomes a skipped frame (Reconstruct Sequence
+interpolates it).
 """
 
 import glob
@@ -20,16 +28,18 @@ import os
 import subprocess
 import sys
 import tempfile
+import time
 
 import bpy
 import numpy as np
-from bpy.props import EnumProperty, FloatVectorProperty, StringProperty
+from bpy.props import BoolProperty, EnumProperty, FloatVectorProperty, IntProperty, StringProperty
 
 from ...core import detect as core_detect
 from ...core.body import JOINTS
 from ...core.errors import BadInput
+from .. import keying, shot
 from .. import scene as sc
-from ..draw import CONFIDENCE_KEY, FLAG_BELOW, PLACED_KEY
+from ..draw import FLAG_BELOW
 from ._base import guarded
 
 ADDON = __package__.rsplit(".", 2)[0]         # the extension's own package: its preferences' key
@@ -81,25 +91,41 @@ def _in_process(path, box) -> dict:
     return core_detect.figure_dict(found, rgb.shape[1], rgb.shape[0], path)
 
 
-def _through(python, path, box) -> dict:
-    """`python -m core detect` with this extension's core (its folder the working directory)."""
+def _core_root() -> str:
+    """The folder holding this extension's `core` (the working directory of `-m core detect`)."""
+    return os.path.dirname(os.path.dirname(os.path.abspath(core_detect.__file__)))
+
+
+def _command(python, inputs, out, box, every=1) -> list:
     if not os.path.isfile(python):
         raise BadInput(python, "no such file: set the add-on preference Detector Python to a Python with the "
                                "detector's packages")
-    root = os.path.dirname(os.path.dirname(os.path.abspath(core_detect.__file__)))
+    command = [python, "-m", "core", "detect", *inputs, "-o", out]
+    if box is not None:
+        command += ["--box", *(f"{v:.6g}" for v in box)]
+    if every > 1:
+        command += ["--every", str(every)]
+    return command
+
+
+def _failure(returncode, stderr: str) -> BadInput:
+    """`detect`'s last one-line error (or its exit status) as the operator's report."""
+    lines = [line for line in stderr.splitlines() if line.strip()]
+    return BadInput(WHERE, lines[-1].removeprefix("error: ") if lines else f"exit status {returncode}")
+
+
+def _through(python, path, box) -> dict:
+    """`python -m core detect` on one image, with this extension's core."""
     with tempfile.TemporaryDirectory(prefix="posture-detect-") as out:
-        command = [python, "-m", "core", "detect", path, "-o", out]
-        if box is not None:
-            command += ["--box", *(f"{v:.6g}" for v in box)]
+        command = _command(python, [path], out, box)
         try:
-            proc = subprocess.run(command, cwd=root, capture_output=True, text=True, timeout=SUBPROCESS_TIMEOUT_S)
+            proc = subprocess.run(command, cwd=_core_root(), capture_output=True, text=True,
+                                  timeout=SUBPROCESS_TIMEOUT_S)
         except (OSError, subprocess.TimeoutExpired) as exc:
             raise BadInput(python, f"cannot run the detector ({exc})") from None
         figures = sorted(glob.glob(os.path.join(out, "*.json")))
         if proc.returncode != 0 or not figures:
-            lines = [line for line in proc.stderr.splitlines() if line.strip()]
-            message = lines[-1].removeprefix("error: ") if lines else f"exit status {proc.returncode}"
-            raise BadInput(WHERE, message)
+            raise _failure(proc.returncode, proc.stderr)
         with open(figures[0], encoding="utf-8") as f:
             return json.load(f)
 
@@ -116,16 +142,15 @@ def detect_figure(context, path, box) -> dict:
                           "repository's .venv)")
 
 
-def reference_path(scene) -> str:
+def reference_image(scene):
+    """The reference image and its file; BadInput where there is none to read."""
     image = scene.posture.image
     if image is None:
         raise BadInput(WHERE, "load the reference image first")
-    if image.source != 'FILE':
-        raise BadInput(image.name, "the detector reads still images: this reference is not one")
     path = bpy.path.abspath(image.filepath, library=image.library)
     if not os.path.isfile(path):
         raise BadInput(image.name, "the reference image's file is missing (packed into the .blend? unpack it)")
-    return path
+    return image, path
 
 
 def markers_box(scene):
@@ -137,24 +162,40 @@ def markers_box(scene):
     return core_detect.grown(np.concatenate([seen.min(axis=0), seen.max(axis=0)])).tolist()
 
 
-def apply_figure(scene, figure: dict):
-    """The detected figure as the 14 markers: null joints hidden, confidences kept for the flags."""
+def scene_box(scene):
+    """The scene's person box (Set Person Box), pixels, or None where it is off."""
+    s = scene.posture
+    return core_detect.check_box((*s.box_min, *s.box_max)).tolist() if s.use_box else None
+
+
+def _check_size(scene, figure: dict):
     s = scene.posture
     size = (figure.get("image", {}).get("width"), figure.get("image", {}).get("height"))
     if size != (s.image_width, s.image_height):
         raise BadInput(WHERE, f"the detector saw a {size[0]} x {size[1]} image, the reference is "
                               f"{s.image_width} x {s.image_height} px")
-    points = np.array([figure["joints"][n] if figure["joints"][n] is not None else (np.nan, np.nan)
-                       for n in JOINTS], dtype=np.float64)
+
+
+def _points(figure: dict) -> np.ndarray:
+    """(14, 2) pixels of a detected figure, NaN where the joint is null."""
+    return np.array([figure["joints"][n] if figure["joints"][n] is not None else (np.nan, np.nan)
+                     for n in JOINTS], dtype=np.float64)
+
+
+def _confidence(figure: dict) -> np.ndarray:
     confidence = figure.get("confidence") or {}
-    markers = sc.write_markers(scene, points)
-    for name, ob in markers.items():
-        ob[CONFIDENCE_KEY] = float(confidence.get(name, 1.0))
-        ob[PLACED_KEY] = list(ob.location)
+    return np.array([float(confidence.get(n, 1.0)) for n in JOINTS])
+
+
+def apply_figure(scene, figure: dict):
+    """The detected figure as the 14 markers: null joints hidden, confidences kept for the flags."""
+    _check_size(scene, figure)
+    points, confidence = _points(figure), _confidence(figure)
+    sc.write_markers(scene, points, confidence=confidence)
     k = figure.get("root_direction", "auto")
-    s.root_direction = 'AUTO' if k == "auto" else str(k)
+    scene.posture.root_direction = 'AUTO' if k == "auto" else str(k)
     hidden = [n for n, p in zip(JOINTS, points) if np.isnan(p[0])]
-    doubtful = sorted((c, n) for n, c in confidence.items() if c < FLAG_BELOW and n not in hidden)
+    doubtful = sorted((c, n) for n, c in zip(JOINTS, confidence) if c < FLAG_BELOW and n not in hidden)
     message = f"Detected {len(JOINTS) - len(hidden)} markers"
     if hidden:
         message += f", {len(hidden)} hidden ({', '.join(hidden)})"
@@ -163,37 +204,473 @@ def apply_figure(scene, figure: dict):
     return message
 
 
+# ---------------------------------------------------------------- a shot's frames
+
+class ShotFrames:
+    """The frames of a movie or image-sequence reference to detect: scene frames, the reference's
+    0-based frame numbers (as `core detect` numbers a movie's frames) and each frame's file."""
+
+    def __init__(self, scene, start=None, end=None, every=1):
+        image, path = reference_image(scene)
+        s = scene.posture
+        if image.source not in {'MOVIE', 'SEQUENCE'}:
+            raise BadInput(image.name, "the reference is a still image: it has no frames to detect")
+        self.movie = path if image.source == 'MOVIE' else None
+        files = None if self.movie else sc.sequence_paths(path)
+        count = s.reference_frames if self.movie else len(files)
+        first, last = s.reference_start, s.reference_start + count - 1
+        start, end = max(first, first if start is None else start), min(last, last if end is None else end)
+        # every N-th frame of the reference, its frame 0 first: `core detect --every`'s frames
+        self.indices = [i for i in range(start - first, end - first + 1) if i % every == 0]
+        if not self.indices:
+            raise BadInput(WHERE, f"no frame of the reference (frames {first} to {last}, every {every}) "
+                                  f"lies within frames {start} to {end}")
+        self.every = every
+        self.frames = [first + i for i in self.indices]
+        self.paths = [self.movie] * len(self.indices) if self.movie else [files[i] for i in self.indices]
+
+
+class ShotDetect:
+    """The detector over a shot's frames, stepped: step(seconds) until it returns True, or cancel().
+    `figures`: scene frame -> the detected posture-figure/1 (a dict), None where nobody was found."""
+
+    def __init__(self, shot_frames: ShotFrames, box):
+        self.shot, self.box = shot_frames, box
+        self.done, self.total = 0, len(shot_frames.frames)
+        self.figures = {}
+
+    def run(self):
+        while not self.step(None):
+            pass
+        return self.figures
+
+
+class InProcess(ShotDetect):
+    """core.detect in Blender's process, frame by frame: the person of the frame before followed
+    (the crop around them), else the box's (or the most prominent) person, as `core detect` does."""
+
+    def __init__(self, shot_frames, box):
+        super().__init__(shot_frames, box)
+        self._detector = None
+        self._frames = self._detect()
+
+    def _images(self):
+        """(scene frame, 0-based frame, file, RGB) of the wanted frames."""
+        shot = self.shot
+        wanted = dict(zip(shot.indices, shot.frames))
+        if shot.movie:
+            seen = False
+            for index, rgb in self._detector.movie_frames(shot.movie, shot.every):
+                seen = True
+                if index in wanted:
+                    yield wanted[index], index, shot.movie, rgb
+                if index >= shot.indices[-1]:
+                    break
+            if not seen:
+                raise BadInput(shot.movie, "the detector cannot read it as a movie")
+            return
+        for frame, index, path in zip(shot.frames, shot.indices, shot.paths):
+            rgb = self._detector.read_image(path)
+            if rgb is None:
+                raise BadInput(path, "the detector cannot read the image")
+            yield frame, index, path, rgb
+
+    def _detect(self):
+        self._detector = core_detect.load_detector()
+        previous = None
+        for frame, index, path, rgb in self._images():
+            found = None
+            if previous is not None:
+                found = core_detect.find_person(self._detector, rgb, core_detect.grown(previous.box()))
+            if found is None:
+                found = core_detect.find_person(self._detector, rgb, self.box)
+            self.figures[frame] = (None if found is None else
+                                   core_detect.figure_dict(found, rgb.shape[1], rgb.shape[0], path, index))
+            previous = found if found is not None else previous
+            self.done += 1
+            yield
+
+    def step(self, seconds):
+        t0 = time.perf_counter()
+        try:
+            with core_detect.native_logs_silenced():
+                for _ in self._frames:
+                    if seconds is not None and time.perf_counter() - t0 >= seconds:
+                        return False
+        except BaseException:
+            self.cancel()
+            raise
+        self.cancel()
+        return True
+
+    def cancel(self):
+        self._frames.close()
+        if self._detector is not None:
+            self._detector.close()
+            self._detector = None
+
+
+class Through(ShotDetect):
+    """`python -m core detect` on the movie (or the sequence's files) in the Detector Python, its
+    figures counted as they are written; cancel() stops it."""
+
+    def __init__(self, shot_frames, box, python):
+        super().__init__(shot_frames, box)
+        shot = shot_frames
+        self._folder = tempfile.TemporaryDirectory(prefix="posture-detect-")
+        self._out = os.path.join(self._folder.name, "figures")
+        inputs = [shot.movie] if shot.movie else shot.paths
+        stem = os.path.splitext(os.path.basename(shot.movie))[0] if shot.movie else None
+        # the figure files `core detect` names (CONTRACT §6): <movie>_<frame:05d>.json, or <image>.json
+        self._names = ({f"{stem}_{i:05d}.json": f for i, f in zip(shot.indices, shot.frames)} if shot.movie else
+                       {os.path.splitext(os.path.basename(p))[0] + ".json": f for p, f in zip(shot.paths, shot.frames)})
+        self._last = f"{stem}_{shot.indices[-1]:05d}.json" if shot.movie else None
+        self._stopped = False
+        try:
+            command = _command(python, inputs, self._out, box, shot.every if shot.movie else 1)
+            self._log = open(os.path.join(self._folder.name, "stderr.txt"), "w+", encoding="utf-8")
+            self._proc = subprocess.Popen(command, cwd=_core_root(), stdout=subprocess.DEVNULL, stderr=self._log)
+        except OSError as exc:
+            self._folder.cleanup()
+            raise BadInput(python, f"cannot run the detector ({exc})") from None
+        except BadInput:
+            self._folder.cleanup()
+            raise
+
+    def _written(self) -> list:
+        return [n for n in os.listdir(self._out) if n in self._names] if os.path.isdir(self._out) else []
+
+    def step(self, seconds):
+        try:
+            if seconds is None:
+                self._proc.wait()
+            written = self._written()
+            self.done = len(written)
+            if self._proc.poll() is None and self._last not in written:   # a movie past the range: stop there
+                return False
+            if self._proc.poll() is None:
+                self._stopped = True
+                self._proc.terminate()
+                self._proc.wait()
+            self._collect(written)
+        finally:
+            if self._proc.poll() is not None:
+                self._close()
+        return True
+
+    def _collect(self, written):
+        self._log.seek(0)
+        stderr = self._log.read()
+        if not (self._stopped or self._proc.returncode in (0, 2)) or not written:
+            raise _failure(self._proc.returncode, stderr)
+        for frame in self.shot.frames:
+            self.figures[frame] = None
+        for name in written:
+            with open(os.path.join(self._out, name), encoding="utf-8") as f:
+                self.figures[self._names[name]] = json.load(f)
+        self.done = self.total
+
+    def _close(self):
+        self._log.close()
+        self._folder.cleanup()
+
+    def cancel(self):
+        if self._proc.poll() is None:
+            self._proc.terminate()
+            self._proc.wait()
+        if not self._log.closed:
+            self._close()
+
+
+def shot_detect(context, shot_frames: ShotFrames, box) -> ShotDetect:
+    """The detector over the frames, in process when it can be, else through the Detector Python."""
+    if detector_importable():
+        return InProcess(shot_frames, box)
+    python = detector_python(context)
+    if python:
+        return Through(shot_frames, box, python)
+    raise BadInput(WHERE, "the 2D pose detector is not available in Blender: set the add-on preference "
+                          "Detector Python to a Python that has it (make setup-detect installs it into the "
+                          "repository's .venv)")
+
+
+def shot_root_direction(directions) -> str:
+    """One root direction for the shot: the commonest detected one where every frame's lies within
+    one 45-degree step of it, else Auto (the sequence mode's own track follows a turning person)."""
+    known = [k for k in directions if k != "auto"]
+    if not known:
+        return 'AUTO'
+    mode = max(set(known), key=known.count)
+    near = all(min((k - mode) % core_detect.N_VIEWS, (mode - k) % core_detect.N_VIEWS) <= 1 for k in known)
+    return str(mode) if near else 'AUTO'
+
+
+def apply_shot(scene, figures: dict) -> str:
+    """The detected frames keyed as markers in bulk (location and hidden: shot.key_markers; the
+    confidence and the detected place stepped alongside), a frame without a person skipped."""
+    found = sorted(f for f, fig in figures.items() if fig is not None)
+    missing = sorted(f for f, fig in figures.items() if fig is None)
+    if not found:
+        raise BadInput(WHERE, f"no person found on frames {min(figures)} to {max(figures)}")
+    for f in found:
+        _check_size(scene, figures[f])
+    # validated: now change the scene
+    points = np.array([_points(figures[f]) for f in found])
+    confidence = np.array([_confidence(figures[f]) for f in found])
+    plane = sc.image_plane(scene)
+    markers = sc.write_markers(scene, points[0], plane)
+    shot.key_markers(scene, found, points, plane)
+    for j, name in enumerate(JOINTS):
+        ob = markers[name]
+        keying.set_keys(ob, "posture.confidence", 0, found, confidence[:, j], shot.GROUP, interpolation='CONSTANT')
+        seen = ~np.isnan(points[:, j, 0])
+        at = sc.pixels_to_marker_locations(ob, points[seen, j], plane)
+        for i in range(3):       # as the location is keyed: a marker not moved reads the same
+            keying.set_keys(ob, "posture.detected_at", i, np.asarray(found)[seen], at[:, i], shot.GROUP)
+    shot.set_skipped(scene, list(figures), False)
+    shot.set_skipped(scene, missing, True)
+    scene.posture.root_direction = shot_root_direction([figures[f].get("root_direction", "auto") for f in found])
+    scene.frame_set(scene.frame_current)          # the markers as keyed on the frame shown
+    hidden = int(np.isnan(points[:, :, 0]).sum())
+    doubtful = int(((confidence < FLAG_BELOW) & ~np.isnan(points[:, :, 0])).sum())
+    message = f"Detected markers keyed on {len(found)} frames ({found[0]} to {found[-1]})"
+    if hidden:
+        message += f", {hidden} hidden"
+    if doubtful:
+        message += f", {doubtful} below {FLAG_BELOW:g} confidence (ringed)"
+    if missing:
+        message += f"; no person on {len(missing)} frames (skipped: {', '.join(map(str, missing[:8]))}" \
+                   f"{', ...' if len(missing) > 8 else ''})"
+    return message
+
+
+_TICK = 0.02         # seconds between timer events
+_BUDGET = 0.1        # seconds of detection per timer event: the interface stays responsive
+
+
 class POSTURE_OT_detect_markers(bpy.types.Operator):
-    """Place the 14 markers on the reference image with the 2D pose detector (optional: make setup-detect,
-    or the add-on preference Detector Python)"""
+    """Place the 14 markers on the reference image with the 2D pose detector, or key them on every frame
+    of a movie or image sequence (optional: make setup-detect, or the add-on preference Detector Python)"""
     bl_idname = "posture.detect_markers"
     bl_label = "Detect Markers"
     bl_options = {'REGISTER', 'UNDO'}
 
     person: EnumProperty(name="Person", items=[
+        ('AUTO', "Person Box or Most Prominent", "The person in the scene's person box where it is on (Set "
+                                                 "Person Box), else the most prominent person"),
         ('PROMINENT', "Most Prominent", "The most prominent person of the image"),
         ('MARKERS', "Around the Markers", "The person around the markers already placed (their box grown by 25%)"),
-        ('BOX', "Pixel Box", "The person inside the pixel box below")], default='PROMINENT')
+        ('BOX', "Pixel Box", "The person inside the pixel box below")], default='AUTO')
     box: FloatVectorProperty(name="Box (px)", size=4, default=(0.0, 0.0, 0.0, 0.0),
                              description="X0 Y0 X1 Y1 in pixels, from the image's top-left corner")
+    all_frames: BoolProperty(name="All Frames", default=False,
+                             description="Every frame of a movie or image-sequence reference in the range, keyed "
+                                         "(off: the frame shown)")
+    frame_start: IntProperty(name="Start", default=-1, description="First frame (-1: the reference's first)")
+    frame_end: IntProperty(name="End", default=-1, description="Last frame (-1: the reference's last)")
+    every: IntProperty(name="Every", default=1, min=1,
+                       description="Every N-th frame of the reference (its frames 0, N, 2N, ...): the markers "
+                                   "are interpolated between")
 
     def draw(self, context):
-        self.layout.prop(self, "person")
+        layout = self.layout
+        layout.prop(self, "person")
         if self.person == 'BOX':
-            self.layout.prop(self, "box")
+            layout.prop(self, "box")
+        layout.prop(self, "all_frames")
+        if self.all_frames:
+            row = layout.row(align=True)
+            row.prop(self, "frame_start")
+            row.prop(self, "frame_end")
+            layout.prop(self, "every")
+
+    def _box(self, scene):
+        if self.person == 'AUTO':
+            return scene_box(scene)
+        if self.person == 'MARKERS':
+            return markers_box(scene)
+        if self.person == 'BOX':
+            return core_detect.check_box(tuple(self.box)).tolist()
+        return None
+
+    def _shot(self, context):
+        """(the frames to detect, the box), or None for a still reference."""
+        scene = context.scene
+        image, _ = reference_image(scene)
+        sc.image_plane(scene)                 # a reference camera to put the markers on
+        box = self._box(scene)
+        if image.source == 'FILE':
+            return None, box
+        if self.all_frames:
+            frames = ShotFrames(scene, None if self.frame_start < 0 else self.frame_start,
+                                None if self.frame_end < 0 else self.frame_end, self.every)
+        else:
+            frames = ShotFrames(scene, scene.frame_current, scene.frame_current)
+        return frames, box
 
     def execute(self, context):
         def run():
             scene = context.scene
-            path = reference_path(scene)
-            sc.image_plane(scene)                 # a reference camera to put the markers on
-            box = None
-            if self.person == 'MARKERS':
-                box = markers_box(scene)
-            elif self.person == 'BOX':
-                box = core_detect.check_box(tuple(self.box)).tolist()
-            return apply_figure(scene, detect_figure(context, path, box))
+            frames, box = self._shot(context)
+            if frames is None:
+                return apply_figure(scene, detect_figure(context, reference_image(scene)[1], box))
+            return apply_shot(scene, shot_detect(context, frames, box).run())
         return guarded(self, run)
 
+    def invoke(self, context, event):
+        if not self.all_frames or bpy.app.background or context.window is None:
+            return self.execute(context)
+        try:
+            frames, box = self._shot(context)
+            if frames is None:
+                return self.execute(context)
+            self._job = shot_detect(context, frames, box)
+        except BadInput as exc:
+            self.report({'ERROR'}, str(exc))
+            return {'CANCELLED'}
+        wm = context.window_manager
+        wm.progress_begin(0, max(1, self._job.total))
+        self._timer = wm.event_timer_add(_TICK, window=context.window)
+        wm.modal_handler_add(self)
+        self._status(context)
+        return {'RUNNING_MODAL'}
 
-classes = (POSTURE_AP_preferences, POSTURE_OT_detect_markers)
+    def _status(self, context):
+        if context.workspace is not None:
+            context.workspace.status_text_set(
+                f"Detect Markers: frame {self._job.done} of {self._job.total}  |  Esc: cancel")
+
+    def _end(self, context):
+        wm = context.window_manager
+        wm.event_timer_remove(self._timer)
+        wm.progress_end()
+        if context.workspace is not None:
+            context.workspace.status_text_set(None)
+
+    def modal(self, context, event):
+        if event.type == 'ESC' and event.value == 'PRESS':
+            self._job.cancel()
+            self._end(context)
+            self.report({'WARNING'}, "Detect Markers cancelled: the markers are as they were")
+            return {'CANCELLED'}
+        if event.type != 'TIMER':
+            return {'PASS_THROUGH'}
+        outcome = {}
+
+        def step():
+            outcome["done"] = self._job.step(_BUDGET)
+        if guarded(self, step) == {'CANCELLED'}:
+            self._job.cancel()
+            self._end(context)
+            return {'CANCELLED'}
+        context.window_manager.progress_update(self._job.done)
+        self._status(context)
+        if not outcome["done"]:
+            return {'RUNNING_MODAL'}
+        self._end(context)
+        return guarded(self, apply_shot, context.scene, self._job.figures)
+
+
+# ---------------------------------------------------------------- the person box
+
+def box_corners(a, b):
+    """(top-left, bottom-right) pixels of the box with corners a and b; BadInput if it has no area."""
+    (x0, x1), (y0, y1) = sorted((a[0], b[0])), sorted((a[1], b[1]))
+    core_detect.check_box((x0, y0, x1, y1))
+    return (x0, y0), (x1, y1)
+
+
+def set_box(scene, a, b):
+    s = scene.posture
+    s.box_min, s.box_max = box_corners(a, b)
+    s.use_box = True
+    return f"Person box {s.box_min[0]:.0f}, {s.box_min[1]:.0f} to {s.box_max[0]:.0f}, {s.box_max[1]:.0f} px"
+
+
+class POSTURE_OT_set_person_box(bpy.types.Operator):
+    """Choose the person the detector looks for: drag a box over them on the photo (or click two corners;
+    Esc: cancel), or take the box around the markers"""
+    bl_idname = "posture.set_person_box"
+    bl_label = "Set Person Box"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    source: EnumProperty(name="From", items=[
+        ('DRAW', "Draw", "Drag (or click two corners) on the photo in the 3D View"),
+        ('MARKERS', "Markers", "The box around the markers placed, grown by 25% per side"),
+        ('CLEAR', "Off", "No person box: the most prominent person")], default='DRAW')
+
+    def execute(self, context):
+        def run():
+            scene = context.scene
+            if self.source == 'CLEAR':
+                scene.posture.use_box = False
+                return "Person box off"
+            if self.source == 'MARKERS':
+                sc.image_plane(scene)
+                box = markers_box(scene)
+                return set_box(scene, box[:2], box[2:])
+            raise BadInput(WHERE, "drawing the person box needs the 3D View (or use From: Markers)")
+        return guarded(self, run)
+
+    def invoke(self, context, event):
+        if self.source != 'DRAW':
+            return self.execute(context)
+        if context.area is None or context.area.type != 'VIEW_3D':
+            return self.execute(context)
+        try:
+            self._plane = sc.image_plane(context.scene)
+        except BadInput as exc:
+            self.report({'ERROR'}, str(exc))
+            return {'CANCELLED'}
+        s = context.scene.posture
+        self._before = (s.use_box, tuple(s.box_min), tuple(s.box_max))
+        self._first = None
+        self._prompt(context, "Posture: drag over the person, or click two corners  |  Esc: cancel")
+        context.window_manager.modal_handler_add(self)
+        return {'RUNNING_MODAL'}
+
+    def _prompt(self, context, text):
+        context.area.header_text_set(text)
+
+    def _pixels(self, context, event):
+        from bpy_extras import view3d_utils
+        region, rv3d = context.region, context.region_data
+        if region is None or rv3d is None:
+            return None
+        coord = (event.mouse_region_x, event.mouse_region_y)
+        return self._plane.ray_to_pixels(view3d_utils.region_2d_to_origin_3d(region, rv3d, coord),
+                                         view3d_utils.region_2d_to_vector_3d(region, rv3d, coord))
+
+    def _finish(self, context, outcome):
+        context.area.header_text_set(None)
+        context.area.tag_redraw()
+        return outcome
+
+    def modal(self, context, event):
+        s = context.scene.posture
+        if event.type in {'MIDDLEMOUSE', 'WHEELUPMOUSE', 'WHEELDOWNMOUSE', 'TRACKPADPAN', 'TRACKPADZOOM'}:
+            return {'PASS_THROUGH'}
+        if event.type in {'ESC', 'RIGHTMOUSE'} and event.value == 'PRESS':
+            s.use_box, s.box_min, s.box_max = self._before
+            return self._finish(context, {'CANCELLED'})
+        uv = self._pixels(context, event)
+        if uv is None:
+            return {'RUNNING_MODAL'}
+        if event.type == 'MOUSEMOVE' and self._first is not None:
+            (s.box_min, s.box_max), s.use_box = (self._first, tuple(uv)), True    # drawn as it is dragged
+            context.area.tag_redraw()
+        elif event.type == 'LEFTMOUSE' and event.value == 'PRESS' and self._first is None:
+            self._first = tuple(uv)
+        elif event.type == 'LEFTMOUSE' and self._first is not None and (
+                event.value == 'PRESS' or np.hypot(*(np.subtract(uv, self._first))) > 3.0):
+            try:     # a second click, or the release at the end of a drag
+                self.report({'INFO'}, set_box(context.scene, self._first, uv))
+            except BadInput as exc:
+                self.report({'ERROR'}, str(exc))
+                s.use_box, s.box_min, s.box_max = self._before
+                return self._finish(context, {'CANCELLED'})
+            return self._finish(context, {'FINISHED'})
+        return {'RUNNING_MODAL'}
+
+
+classes = (POSTURE_AP_preferences, POSTURE_OT_detect_markers, POSTURE_OT_set_person_box)

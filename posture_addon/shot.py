@@ -20,6 +20,7 @@ from ..core.body import JOINTS
 from ..core.errors import BadInput
 from ..core.figure import parse_figure
 from . import keying
+from .detected import confidence_at
 from .scene import (MARKERS, ImagePlane, figure_dict_from_scene, marker_locations_to_pixels, marker_objects,
                     pixels_to_marker_locations, read_markers)
 
@@ -129,11 +130,12 @@ def shot_figures(scene, frames, plane: ImagePlane, segment_lengths=None) -> list
     frame's is marked skip; a frame whose markers core refuses is the one-line reason (a str), as
     core.sequence takes it."""
     points = markers_at(scene, frames, plane)
+    confidence = confidence_at(scene, frames)
     skip = skipped(scene)
     out = []
-    for frame, p in zip(frames, points):
+    for frame, p, c in zip(frames, points, confidence):
         where = f"frame {frame}"
-        data = figure_dict_from_scene(scene, segment_lengths, plane, p)
+        data = figure_dict_from_scene(scene, segment_lengths, plane, p, c)
         data["frame"] = int(frame)
         if frame in skip:
             data["skip"] = True

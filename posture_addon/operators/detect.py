@@ -16,7 +16,7 @@ On a shot's frames (ShotDetect) the detector follows the person from frame to fr
 detect` does through a movie, a few frames per timer event of the modal operator (Esc cancels), or
 to the end from a script. Nothing changes in the scene until every frame is detected; then the
 markers, their hidden state, confidence and detected place are keyed per frame in bulk (shot.py,
-keying.set_keys), and a frame without a person becomes a skipped frame (Reconstruct Sequence
+detected.py), and a frame without a person becomes a skipped frame (Reconstruct Sequence
 interpolates it).
 """
 
@@ -37,7 +37,7 @@ from bpy.props import BoolProperty, EnumProperty, FloatVectorProperty, IntProper
 from ...core import detect as core_detect
 from ...core.body import JOINTS
 from ...core.errors import BadInput
-from .. import keying, shot
+from .. import detected, shot
 from .. import scene as sc
 from ..draw import FLAG_BELOW
 from ._base import guarded
@@ -219,9 +219,9 @@ class ShotFrames:
         files = None if self.movie else sc.sequence_paths(path)
         count = s.reference_frames if self.movie else len(files)
         first, last = s.reference_start, s.reference_start + count - 1
-        start, end = max(first, first if start is None else start), min(last, last if end is None else end)
+        start, end = first if start is None else start, last if end is None else end
         # every N-th frame of the reference, its frame 0 first: `core detect --every`'s frames
-        self.indices = [i for i in range(start - first, end - first + 1) if i % every == 0]
+        self.indices = [i for i in range(max(start, first) - first, min(end, last) - first + 1) if i % every == 0]
         if not self.indices:
             raise BadInput(WHERE, f"no frame of the reference (frames {first} to {last}, every {every}) "
                                   f"lies within frames {start} to {end}")
@@ -312,7 +312,8 @@ class InProcess(ShotDetect):
 
 class Through(ShotDetect):
     """`python -m core detect` on the movie (or the sequence's files) in the Detector Python, its
-    figures counted as they are written; cancel() stops it."""
+    figures counted as they are written; cancel() stops it. `detect` follows the person through a
+    movie; a sequence's images it takes one by one (each the box's or the most prominent person)."""
 
     def __init__(self, shot_frames, box, python):
         super().__init__(shot_frames, box)
@@ -341,22 +342,32 @@ class Through(ShotDetect):
         return [n for n in os.listdir(self._out) if n in self._names] if os.path.isdir(self._out) else []
 
     def step(self, seconds):
+        limit = SUBPROCESS_TIMEOUT_S + self.total           # seconds: a frame takes well under one
+        deadline = time.monotonic() + limit
         try:
-            if seconds is None:
-                self._proc.wait()
-            written = self._written()
-            self.done = len(written)
-            if self._proc.poll() is None and self._last not in written:   # a movie past the range: stop there
-                return False
-            if self._proc.poll() is None:
-                self._stopped = True
-                self._proc.terminate()
-                self._proc.wait()
-            self._collect(written)
+            while True:
+                running = self._proc.poll() is None     # before the listing: a finished run's is complete
+                written = self._written()
+                self.done = len(written)
+                if running and self._last in written:   # a movie past the range: stop there
+                    self._stopped = True
+                    self._proc.terminate()
+                    self._proc.wait()
+                    running = False
+                if not running:
+                    self._collect(written)
+                    return True
+                if seconds is not None:
+                    return False
+                if time.monotonic() > deadline:
+                    raise BadInput(WHERE, f"the detector ran longer than {limit} s: stopped")
+                time.sleep(0.05)
+        except BaseException:
+            self.cancel()
+            raise
         finally:
             if self._proc.poll() is not None:
                 self._close()
-        return True
 
     def _collect(self, written):
         self._log.seek(0)
@@ -371,15 +382,15 @@ class Through(ShotDetect):
         self.done = self.total
 
     def _close(self):
-        self._log.close()
-        self._folder.cleanup()
+        if not self._log.closed:
+            self._log.close()
+            self._folder.cleanup()
 
     def cancel(self):
         if self._proc.poll() is None:
             self._proc.terminate()
             self._proc.wait()
-        if not self._log.closed:
-            self._close()
+        self._close()
 
 
 def shot_detect(context, shot_frames: ShotFrames, box) -> ShotDetect:
@@ -407,7 +418,7 @@ def shot_root_direction(directions) -> str:
 
 def apply_shot(scene, figures: dict) -> str:
     """The detected frames keyed as markers in bulk (location and hidden: shot.key_markers; the
-    confidence and the detected place stepped alongside), a frame without a person skipped."""
+    confidence and the detected place: detected.key_detected), a frame without a person skipped."""
     found = sorted(f for f, fig in figures.items() if fig is not None)
     missing = sorted(f for f, fig in figures.items() if fig is None)
     if not found:
@@ -418,15 +429,9 @@ def apply_shot(scene, figures: dict) -> str:
     points = np.array([_points(figures[f]) for f in found])
     confidence = np.array([_confidence(figures[f]) for f in found])
     plane = sc.image_plane(scene)
-    markers = sc.write_markers(scene, points[0], plane)
+    sc.write_markers(scene, points[0], plane)
     shot.key_markers(scene, found, points, plane)
-    for j, name in enumerate(JOINTS):
-        ob = markers[name]
-        keying.set_keys(ob, "posture.confidence", 0, found, confidence[:, j], shot.GROUP, interpolation='CONSTANT')
-        seen = ~np.isnan(points[:, j, 0])
-        at = sc.pixels_to_marker_locations(ob, points[seen, j], plane)
-        for i in range(3):       # as the location is keyed: a marker not moved reads the same
-            keying.set_keys(ob, "posture.detected_at", i, np.asarray(found)[seen], at[:, i], shot.GROUP)
+    detected.key_detected(scene, found, points, confidence, plane, shot.GROUP)
     shot.set_skipped(scene, list(figures), False)
     shot.set_skipped(scene, missing, True)
     scene.posture.root_direction = shot_root_direction([figures[f].get("root_direction", "auto") for f in found])

@@ -9,7 +9,7 @@ from bpy.props import BoolProperty, IntProperty, StringProperty
 from ...core.errors import BadInput
 from ...core.figure import load_figure
 from .. import scene as sc
-from .. import shot, tracking
+from .. import detected, shot, tracking
 from ._base import guarded
 from .figure_io import figure_size, set_up_reference
 
@@ -92,6 +92,10 @@ def import_figure_folder(context, folder):
     sc.write_markers(scene, first[1].points)
     plane = sc.image_plane(scene)
     shot.key_markers(scene, used, points[[not fig.skip for _, fig, _ in figures]], plane)
+    confidence = np.array([fig.confidence for _, fig, _ in figures if not fig.skip])
+    if (confidence < 1).any():           # a detector's figures (core detect): their confidence per frame
+        detected.key_detected(scene, used, points[[not fig.skip for _, fig, _ in figures]], confidence, plane,
+                              shot.GROUP)
     shot.set_skipped(scene, frames, False)
     shot.set_skipped(scene, [f for f, (_, fig, _) in zip(frames, figures) if fig.skip], True)
     skipped = len(frames) - len(used)

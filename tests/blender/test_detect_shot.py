@@ -229,6 +229,23 @@ def test_through_the_detector_python_with_the_box(reference, posture, pa, op, mo
     check_keyed(posture, scene, FRAMES)
 
 
+def test_through_the_detector_python_on_a_sequence_and_its_cancel(clean, posture, pa, op, monkeypatch, tmp_path):
+    python, log = stand_in_python(tmp_path)
+    monkeypatch.setattr(op, "detector_importable", lambda: False)
+    monkeypatch.setattr(op, "detector_python", lambda context: python)
+    pngs = sequence_pngs(tmp_path / "ref", ds.FRAMES, ds.WIDTH, ds.HEIGHT)
+    assert bpy.ops.posture.load_image(filepath=pngs[0], sequence=True) == {'FINISHED'}
+    scene = clean.scene
+    before = h.scene_state(clean)
+    run = op.shot_detect(clean, op.ShotFrames(scene, every=2), None)
+    run.cancel()                                   # stopped at once: no process left, nothing kept
+    assert run._proc.poll() is not None and not os.path.exists(run._folder.name)
+    assert h.scene_state(clean) == before and not pa.scene.marker_objects(scene)
+    assert bpy.ops.posture.detect_markers(all_frames=True, every=2) == {'FINISHED'}
+    assert json.load(open(log))[:3] == [pngs[0], pngs[2], pngs[4]]      # the sequence's images, by name
+    check_keyed(posture, scene, [1, 3, 5])
+
+
 def test_import_figure_folder_takes_what_core_detect_writes_from_a_movie(clean, posture, pa, monkeypatch, tmp_path,
                                                                          movie_file):
     detect = posture.core.detect
@@ -241,6 +258,8 @@ def test_import_figure_folder_takes_what_core_detect_writes_from_a_movie(clean, 
     s = clean.scene.posture
     assert s.image is not None and s.image.source == 'MOVIE' and s.reference_frames == ds.FRAMES
     check_keyed(posture, clean.scene, FRAMES)
+    confidence = pa.detected.confidence_at(clean.scene, FRAMES)          # kept per frame
+    assert np.allclose(confidence[:, posture.core.body.JOINTS.index("right_wrist")], 0.3)
 
 
 def test_export_figure_writes_the_confidence(reference, posture, op, monkeypatch, tmp_path):
@@ -272,3 +291,23 @@ def test_the_real_detector_on_every_frame_of_a_sequence(clean, posture, pa, tmp_
     px = pa.shot.markers_at(clean.scene, [1, 2, 3], pa.scene.image_plane(clean.scene))
     pelvis = px[:, posture.core.body.JOINTS.index("pelvis")]
     assert np.all(np.hypot(*(pelvis - (119.6, 143.5)).T) < 0.06 * 367)
+
+
+def test_reconstruct_sequence_gets_the_confidence_of_each_frame(reference, posture, pa, op, monkeypatch):
+    stubbed(monkeypatch, op)
+    scene = reference.scene
+    assert bpy.ops.posture.detect_markers(all_frames=True) == {'FINISHED'}
+    JOINTS = posture.core.body.JOINTS
+    wrist, ankle = JOINTS.index("right_wrist"), JOINTS.index("left_ankle")
+    plane = pa.scene.image_plane(scene)
+    figures = pa.shot.shot_figures(scene, FRAMES, plane)
+    assert [round(f.confidence[wrist], 4) for f in figures] == [0.3] * ds.FRAMES
+    assert np.allclose([f.confidence[ankle] for f in figures], [0.9, 0.0] * (ds.FRAMES // 2))   # null: 0
+    # the artist moves the wrist on frame 4 and keys it: sure there, the detector's elsewhere
+    scene.frame_set(4)
+    wrist_marker = pa.scene.marker_objects(scene)["right_wrist"]
+    pa.scene.set_marker_pixels(wrist_marker, expected(posture, 3)[wrist] + (0.0, 4.0), plane)
+    assert bpy.ops.posture.key_markers() == {'FINISHED'}
+    confidence = pa.detected.confidence_at(scene, FRAMES)[:, wrist]
+    assert confidence[3] == 1.0 and np.allclose(confidence[[0, 1, 2, 4, 5]], 0.3)
+    assert pa.shot.shot_figures(scene, [4], plane)[0].confidence[wrist] == 1.0

@@ -585,6 +585,33 @@ def box_corners(a, b):
     return (x0, y0), (x1, y1)
 
 
+class BoxDrag:
+    """Drawing the person box, without Blender: a drag from corner to corner, or two clicks."""
+    MIN_DRAG_PX = 3.0        # a release nearer its press than this is a click (wait for the second)
+
+    def __init__(self):
+        self.first = self.last = None
+
+    def press(self, uv) -> bool:
+        """A click: the first corner, or the second (then the box is done)."""
+        if self.first is None:
+            self.first = tuple(uv)
+            return False
+        self.last = tuple(uv)
+        return True
+
+    def move(self, uv):
+        if self.first is not None:
+            self.last = tuple(uv)
+
+    def release(self, uv) -> bool:
+        """The end of a drag (done), or of the first click (not)."""
+        if self.first is None or np.hypot(*np.subtract(uv, self.first)) <= self.MIN_DRAG_PX:
+            return False
+        self.last = tuple(uv)
+        return True
+
+
 def set_box(scene, a, b):
     s = scene.posture
     s.box_min, s.box_max = box_corners(a, b)
@@ -629,13 +656,10 @@ class POSTURE_OT_set_person_box(bpy.types.Operator):
             return {'CANCELLED'}
         s = context.scene.posture
         self._before = (s.use_box, tuple(s.box_min), tuple(s.box_max))
-        self._first = None
-        self._prompt(context, "Posture: drag over the person, or click two corners  |  Esc: cancel")
+        self._drag = BoxDrag()
+        context.area.header_text_set("Posture: drag over the person, or click two corners  |  Esc: cancel")
         context.window_manager.modal_handler_add(self)
         return {'RUNNING_MODAL'}
-
-    def _prompt(self, context, text):
-        context.area.header_text_set(text)
 
     def _pixels(self, context, event):
         from bpy_extras import view3d_utils
@@ -661,21 +685,22 @@ class POSTURE_OT_set_person_box(bpy.types.Operator):
         uv = self._pixels(context, event)
         if uv is None:
             return {'RUNNING_MODAL'}
-        if event.type == 'MOUSEMOVE' and self._first is not None:
-            (s.box_min, s.box_max), s.use_box = (self._first, tuple(uv)), True    # drawn as it is dragged
-            context.area.tag_redraw()
-        elif event.type == 'LEFTMOUSE' and event.value == 'PRESS' and self._first is None:
-            self._first = tuple(uv)
-        elif event.type == 'LEFTMOUSE' and self._first is not None and (
-                event.value == 'PRESS' or np.hypot(*(np.subtract(uv, self._first))) > 3.0):
-            try:     # a second click, or the release at the end of a drag
-                self.report({'INFO'}, set_box(context.scene, self._first, uv))
-            except BadInput as exc:
-                self.report({'ERROR'}, str(exc))
-                s.use_box, s.box_min, s.box_max = self._before
-                return self._finish(context, {'CANCELLED'})
-            return self._finish(context, {'FINISHED'})
-        return {'RUNNING_MODAL'}
+        drag = self._drag
+        if event.type == 'MOUSEMOVE':
+            drag.move(uv)
+            if drag.last is not None:                         # drawn as it is dragged
+                s.box_min, s.box_max, s.use_box = drag.first, drag.last, True
+                context.area.tag_redraw()
+            return {'RUNNING_MODAL'}
+        if event.type != 'LEFTMOUSE' or not (drag.press(uv) if event.value == 'PRESS' else drag.release(uv)):
+            return {'RUNNING_MODAL'}
+        try:
+            self.report({'INFO'}, set_box(context.scene, drag.first, drag.last))
+        except BadInput as exc:
+            self.report({'ERROR'}, str(exc))
+            s.use_box, s.box_min, s.box_max = self._before
+            return self._finish(context, {'CANCELLED'})
+        return self._finish(context, {'FINISHED'})
 
 
 classes = (POSTURE_AP_preferences, POSTURE_OT_detect_markers, POSTURE_OT_set_person_box)

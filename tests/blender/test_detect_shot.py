@@ -194,6 +194,18 @@ def test_the_person_box_reaches_the_detector_and_is_drawn(reference, posture, pa
         op.box_corners((10, 10), (10, 50))
 
 
+def test_drawing_the_box_a_drag_or_two_clicks(op):
+    drag = op.BoxDrag()
+    assert not drag.press((40, 30))
+    drag.move((90, 100))
+    assert drag.last == (90, 100)                 # shown while dragged
+    assert drag.release((120, 110)) and (drag.first, drag.last) == ((40, 30), (120, 110))
+    clicks = op.BoxDrag()
+    assert not clicks.press((120, 110)) and not clicks.release((121, 110))   # a click, not a drag
+    assert clicks.press((40, 30))
+    assert op.box_corners(clicks.first, clicks.last) == ((40, 30), (120, 110))
+
+
 def stand_in_python(tmp_path):
     """An executable that runs `-m core detect ARGS` with the stubbed model, recording ARGS."""
     path = tmp_path / "python"

@@ -1,6 +1,7 @@
 """The 2D pose detector (core.detect) on the labelled photos of ../shared/data/photos (issue 11).
 
-    .venv/bin/python benchmarks/detect.py ../shared/data/photos [--renders out/samples] [--sheets DIR]
+    .venv/bin/python benchmarks/detect.py ../shared/data/photos [--half dev|test] [--quick]
+                                          [--renders out/samples] [--sheets DIR]
 
 The photos' SOURCE.md describes the seven data sets (AIC, CrowdPose, OCHuman, MHP, JHMDB,
 PoseTrack, Human-Art), all with COCO-style labels. Counted: the people with at least 8 of the 14
@@ -20,6 +21,10 @@ least half of the labelled joints lie within 0.2 box heights of their labels. Pr
 - with --renders (the demo's sample scenes, `make demo` builds them into out/samples): how many of
   the box-mesh mannequins it finds.
 
+The people are split into two halves by a fixed rule (`split`): DEV, on which core.detect's
+parameters are chosen, and TEST, the number that counts. Every figure is printed per half.
+--quick leaves out the end-to-end reconstructions (for iterating on DEV).
+
 --sheets DIR writes one contact sheet per person: the photo with the detected and the labelled
 markers, and the two reconstructions. Nothing of the shared data is written into the repository.
 """
@@ -27,6 +32,7 @@ markers, and the two reconstructions. Nothing of the shared data is written into
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import sys
 import time
@@ -72,6 +78,7 @@ class Person:
     points: np.ndarray            # (14, 2) labelled pixels, NaN where not labelled
     hidden: np.ndarray            # (14,) labelled as occluded (v = 1)
     keypoints: np.ndarray         # (n, 2) every labelled keypoint of the set (for the box)
+    half: str = ""                # "dev" or "test" (split)
 
     def box(self) -> list:
         """The labelled keypoints' box grown by 25% per side (x0, y0, x1, y1)."""
@@ -117,9 +124,20 @@ def load_people(photos, sets=None) -> list[Person]:
                 continue
             im = images[ann["image_id"]]
             path = photos / folder / im["file_name"].removeprefix(prefix)
-            people.append(Person(folder, f"{folder}/{Path(im['file_name']).name}#{ann['id']}", path,
+            people.append(Person(folder, f"{folder}/{im['file_name'].removeprefix(prefix)}#{ann['id']}", path,
                                  int(im["width"]), int(im["height"]), points, hidden,
                                  np.array([p[:2] for p in marks.values()])))
+    return split(people)
+
+
+def split(people: list[Person]) -> list[Person]:
+    """DEV / TEST, fixed before any tuning: within each data set its people ordered by the SHA-1 of
+    their label (data set, image file name, annotation id), alternately DEV and TEST, so every set
+    with two or more people lies in both halves and no half depends on the detector's results."""
+    for name in dict.fromkeys(p.set for p in people):
+        mine = sorted((p for p in people if p.set == name), key=lambda p: hashlib.sha1(p.label.encode()).hexdigest())
+        for i, person in enumerate(mine):
+            person.half = ("dev", "test")[i % 2]
     return people
 
 
@@ -186,25 +204,24 @@ def _summary(values) -> str:
     return f"mean {100 * v.mean():.1f}%, median {100 * np.median(v):.1f}% (n={len(v)})" if len(v) else "n=0"
 
 
-def evaluate_photos(photos, sheets=None):
+def evaluate_photos(photos, sheets=None, halves=("dev", "test"), quick=False):
     from core.library import BUILTIN, open_library
     from core.metrics import depth_sign_counts, segment_angle_error_deg
 
-    people = load_people(photos)
+    people = [p for p in load_people(photos) if p.half in halves]
     with detect.native_logs_silenced():
         t0 = time.perf_counter()
         detector = detect.load_detector()
         import_s = time.perf_counter() - t0
-        library = open_library([BUILTIN])
-        rows, seconds = [], []
+        library = None if quick else open_library([BUILTIN])
+        rows = []
         for person in people:
             rgb = detector.read_image(person.image)
             with_box, found_box, s_box = detect_person(detector, rgb, person.image, person.box())
             whole, _, s_whole = detect_person(detector, rgb, person.image, None)
-            seconds += [s_box, s_whole]
-            row = {"person": person, "figure": with_box, "box": match(person, with_box),
+            row = {"person": person, "figure": with_box, "box": match(person, with_box), "seconds": (s_box, s_whole),
                    "whole": match(person, whole), "errors": None if with_box is None else errors(person, with_box)}
-            if row["box"][0]:
+            if row["box"][0] and not quick:
                 auto = reconstruction(labelled_figure(person, "auto"), library, person.label)
                 same = reconstruction(labelled_figure(person, with_box["root_direction"]), library, person.label)
                 mine = reconstruction(with_box, library, person.label)
@@ -225,10 +242,12 @@ def evaluate_photos(photos, sheets=None):
                     write_sheet(Path(sheets), person, rgb, with_box, mine, auto)
             rows.append(row)
         detector.close()
-    report(rows, seconds, import_s)
+    for half in halves:
+        print(f"==== {half.upper()} ====")
+        report([r for r in rows if r["person"].half == half], import_s)
 
 
-def report(rows, seconds, import_s):
+def report(rows, import_s):
     n = len(rows)
     print(f"{n} labelled people (>= {MIN_LABELLED} of the 14 joints) on "
           f"{len({r['person'].image for r in rows})} photos of {len({r['person'].set for r in rows})} data sets")
@@ -266,9 +285,9 @@ def report(rows, seconds, import_s):
     print("root direction, detector's (3D landmarks) vs the project's auto on the labels, per person found:")
     print("  " + ", ".join(f"{r['person'].label.split('#')[0].split('/')[-1][:12]}#{r['person'].label.split('#')[1]}"
                            f" {r['k'][0]}/{r['k'][1]}" for r in found))
-    s = np.array(seconds) * 1000
-    print(f"time per image: mean {s.mean():.0f} ms, median {np.median(s):.0f} ms (n={len(s)}); "
-          f"import and model load {import_s:.1f} s")
+    s = np.array([r["seconds"] for r in rows]) * 1000
+    print(f"time per image: with the box mean {s[:, 0].mean():.0f} ms (median {np.median(s[:, 0]):.0f}), "
+          f"on the photo mean {s[:, 1].mean():.0f} ms (n={len(s)}); import and model load {import_s:.1f} s")
     a = np.array([r["angles"] for r in found if "angles" in r])
     failed = [r for r in found if "failed" in r]
     if len(a):
@@ -349,8 +368,10 @@ def main(argv=None):
     parser.add_argument("photos", help="the labelled photos (../shared/data/photos)")
     parser.add_argument("--renders", help="a folder of the demo's sample scenes (out/samples)")
     parser.add_argument("--sheets", help="write a contact sheet per person found into this folder")
+    parser.add_argument("--half", choices=("dev", "test"), help="one half only (tune on dev)")
+    parser.add_argument("--quick", action="store_true", help="no end-to-end reconstructions")
     args = parser.parse_args(argv)
-    evaluate_photos(args.photos, args.sheets)
+    evaluate_photos(args.photos, args.sheets, (args.half,) if args.half else ("dev", "test"), args.quick)
     if args.renders:
         evaluate_renders(args.renders)
 

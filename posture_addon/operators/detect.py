@@ -41,6 +41,7 @@ from .. import detected, shot
 from .. import scene as sc
 from ..draw import FLAG_BELOW
 from ._base import guarded
+from ._modal import SteppedModal, runs_modal
 
 ADDON = __package__.rsplit(".", 2)[0]         # the extension's own package: its preferences' key
 WHERE = "Detect Markers"
@@ -449,16 +450,13 @@ def apply_shot(scene, figures: dict) -> str:
     return message
 
 
-_TICK = 0.02         # seconds between timer events
-_BUDGET = 0.1        # seconds of detection per timer event: the interface stays responsive
-
-
-class POSTURE_OT_detect_markers(bpy.types.Operator):
+class POSTURE_OT_detect_markers(SteppedModal, bpy.types.Operator):
     """Place the 14 markers on the reference image with the 2D pose detector, or key them on every frame
     of a movie or image sequence (optional: make setup-detect, or the add-on preference Detector Python)"""
     bl_idname = "posture.detect_markers"
     bl_label = "Detect Markers"
     bl_options = {'REGISTER', 'UNDO'}
+    cancelled_note = "the markers are as they were"
 
     person: EnumProperty(name="Person", items=[
         ('AUTO', "Person Box or Most Prominent", "The person in the scene's person box where it is on (Set "
@@ -523,57 +521,20 @@ class POSTURE_OT_detect_markers(bpy.types.Operator):
         return guarded(self, run)
 
     def invoke(self, context, event):
-        if not self.all_frames or bpy.app.background or context.window is None:
+        if not self.all_frames or not runs_modal(context):
             return self.execute(context)
         try:
             frames, box = self._shot(context)
             if frames is None:
                 return self.execute(context)
-            self._job = shot_detect(context, frames, box)
+            job = shot_detect(context, frames, box)
         except BadInput as exc:
             self.report({'ERROR'}, str(exc))
             return {'CANCELLED'}
-        wm = context.window_manager
-        wm.progress_begin(0, max(1, self._job.total))
-        self._timer = wm.event_timer_add(_TICK, window=context.window)
-        wm.modal_handler_add(self)
-        self._status(context)
-        return {'RUNNING_MODAL'}
+        return self.start(context, job)
 
-    def _status(self, context):
-        if context.workspace is not None:
-            context.workspace.status_text_set(
-                f"Detect Markers: frame {self._job.done} of {self._job.total}  |  Esc: cancel")
-
-    def _end(self, context):
-        wm = context.window_manager
-        wm.event_timer_remove(self._timer)
-        wm.progress_end()
-        if context.workspace is not None:
-            context.workspace.status_text_set(None)
-
-    def modal(self, context, event):
-        if event.type == 'ESC' and event.value == 'PRESS':
-            self._job.cancel()
-            self._end(context)
-            self.report({'WARNING'}, "Detect Markers cancelled: the markers are as they were")
-            return {'CANCELLED'}
-        if event.type != 'TIMER':
-            return {'PASS_THROUGH'}
-        outcome = {}
-
-        def step():
-            outcome["done"] = self._job.step(_BUDGET)
-        if guarded(self, step) == {'CANCELLED'}:
-            self._job.cancel()
-            self._end(context)
-            return {'CANCELLED'}
-        context.window_manager.progress_update(self._job.done)
-        self._status(context)
-        if not outcome["done"]:
-            return {'RUNNING_MODAL'}
-        self._end(context)
-        return guarded(self, apply_shot, context.scene, self._job.figures)
+    def finish(self, context, job):
+        return apply_shot(context.scene, job.figures)
 
 
 # ---------------------------------------------------------------- the person box

@@ -7,17 +7,16 @@ from bpy.props import BoolProperty, IntProperty
 from ...core.errors import BadInput
 from .. import shot_reconstruction as sr
 from ._base import guarded
-
-_TICK = 0.02         # seconds between timer events
-_BUDGET = 0.1        # seconds of solving per timer event: the interface stays responsive
+from ._modal import SteppedModal, runs_modal
 
 
-class POSTURE_OT_reconstruct_sequence(bpy.types.Operator):
+class POSTURE_OT_reconstruct_sequence(SteppedModal, bpy.types.Operator):
     """Reconstruct every marked frame of the shot with core's sequence mode and key it into an Action
     on the armature (Esc cancels, leaving the armature and its Action as they were)"""
     bl_idname = "posture.reconstruct_sequence"
     bl_label = "Reconstruct Sequence"
     bl_options = {'REGISTER', 'UNDO'}
+    cancelled_note = "nothing was keyed"
 
     frame_start: IntProperty(name="Start", default=-1, description="First frame (-1: the scene's start)")
     frame_end: IntProperty(name="End", default=-1, description="Last frame (-1: the scene's end)")
@@ -35,51 +34,17 @@ class POSTURE_OT_reconstruct_sequence(bpy.types.Operator):
         return guarded(self, run)
 
     def invoke(self, context, event):
-        if bpy.app.background or context.window is None:
+        if not runs_modal(context):
             return self.execute(context)
         try:
-            plan = self._gather(context)
+            self._plan = self._gather(context)
         except BadInput as exc:
             self.report({'ERROR'}, str(exc))
             return {'CANCELLED'}
-        self._plan = plan
-        self._solve = sr.ShotSolve(context, plan, self.per_frame)
-        wm = context.window_manager
-        wm.progress_begin(0, max(1, self._solve.total))
-        self._timer = wm.event_timer_add(_TICK, window=context.window)
-        wm.modal_handler_add(self)
-        self._status(context)
-        return {'RUNNING_MODAL'}
+        return self.start(context, sr.ShotSolve(context, self._plan, self.per_frame))
 
-    def _status(self, context, text=None):
-        if context.workspace is not None:
-            if text is None:
-                text = (f"Reconstruct Sequence: frame {self._solve.done} of {self._solve.total}  |  "
-                        "Esc: cancel")
-            context.workspace.status_text_set(text)
-
-    def _end(self, context):
-        wm = context.window_manager
-        wm.event_timer_remove(self._timer)
-        wm.progress_end()
-        if context.workspace is not None:
-            context.workspace.status_text_set(None)
-
-    def modal(self, context, event):
-        if event.type == 'ESC' and event.value == 'PRESS':
-            self._solve.cancel()
-            self._end(context)
-            self.report({'WARNING'}, "Reconstruct Sequence cancelled: nothing was keyed")
-            return {'CANCELLED'}
-        if event.type != 'TIMER':
-            return {'PASS_THROUGH'}
-        done = self._solve.step(_BUDGET)
-        context.window_manager.progress_update(self._solve.done)
-        self._status(context)
-        if not done:
-            return {'RUNNING_MODAL'}
-        self._end(context)
-        return guarded(self, sr.write, context, self._plan, self._solve.outcomes)
+    def finish(self, context, job):
+        return sr.write(context, self._plan, job.outcomes)
 
 
 classes = (POSTURE_OT_reconstruct_sequence,)

@@ -267,7 +267,7 @@ def test_cancel_leaves_the_armature_and_its_action_unchanged(clean, tmp_path, li
     plan = pa.shot_reconstruction.gather(ctx)
     run = pa.shot_reconstruction.ShotSolve(ctx, plan)
     assert not run.step(seconds=0.0)          # one step: the shot is not solved yet
-    assert run.done < run.total == 4
+    assert run.done < run.total                # (total counts core's solving steps, not frames)
     run.cancel()
     assert h.scene_state(ctx) == before and h.action_state(ob) == keys
     # the same shot to the end keys into that Action, keeping its frame-1 key replaced, not doubled

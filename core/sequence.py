@@ -25,7 +25,8 @@ Sequence mode solves the shot in three passes over its frames:
    frame's cost of a sign is how badly it fits the frame's references (the re-ranked candidates
    core.physical weighs, with its spread) and the joint limits; changing sign between two frames
    costs in proportion to the segment's depth there, so a segment flips where it passes near flat,
-   as a real one does, and not where one frame's references disagree. A segment whose sign the
+   as a real one does, and not where one frame's references disagree, plus a little for any change
+   (reconstructed segments look flat far more often than they are). A segment whose sign the
    path changes keeps its lean, mirrored in depth, as core.physical forces a sign (with_signs).
 
 Then the postures become rotations of one skeleton (core.skeleton: the shot's lengths, one shape
@@ -65,7 +66,8 @@ class SequenceOptions:
     smoothing: float = 1.5          # Gaussian of the rotations' smoothing, in frames (0: none)
     length_frames: int = 24         # frames (spread over the shot) whose own estimates give its lengths
     length_percentile: float = 90.0  # a segment is at least this percentile of its image length / scale
-    sign_switch: float = 15.0       # cost of a depth sign change, x the segment's depth share |z| / l there
+    sign_switch: float = 60.0       # cost of a depth sign change, x the segment's depth share |z| / l there
+    sign_change: float = 1.0        # ... plus this for any change (a flat frame does not make it free)
     sign_limits: float = 3.0        # cost of a depth sign that breaks the segment's joint limit
     view_switch: float = 3.0        # "auto" root direction: cost of a change, per 45 degrees (table score units)
 
@@ -268,7 +270,8 @@ def depth_sign_track(figures: list, results: list, library, options: Options,
             ok.append(segment_within_limits(joints, name, child))
         for s in range(2):
             unary[:, j, s] += sequence.sign_limits * (~ok[s] & ok[1 - s])
-    paths = [sign_path(unary[:, j], share[:, j], sequence.sign_switch) for j in range(len(SEGMENT_NAMES))]
+    paths = [sign_path(unary[:, j], share[:, j], sequence.sign_switch, sequence.sign_change)
+             for j in range(len(SEGMENT_NAMES))]
     return [{name: int(paths[j][t]) for j, name in enumerate(SEGMENT_NAMES)} for t in range(len(results))]
 
 
@@ -291,12 +294,15 @@ def with_signs(result: Result, signs: dict) -> Result:
     return replace(result, joints3d=out, depth_signs=forced, solve=replace(result.solve, depth_signs=dict(signs)))
 
 
-def sign_path(unary: np.ndarray, share: np.ndarray, switch: float) -> np.ndarray:
+def sign_path(unary: np.ndarray, share: np.ndarray, switch: float, change: float = 0.0) -> np.ndarray:
     """One segment's depth signs (F,) of +1 or -1 over the frames: the best path given each frame's
     costs of the two signs (F, 2) [+1, -1] and the segment's depth share |z| / l (F,); a change
-    between two frames costs switch x the smaller share of the two (nothing where it is flat)."""
+    between two frames costs `change` plus switch x the smaller share of the two. The share alone
+    would make a change free where the segment looks flat, and a reconstruction lays a segment flat
+    far more often than it is (its image looks as long as the segment or longer): there one
+    frame's references would flip it, and `change` asks the frames after it to agree."""
     transition = np.zeros((max(len(unary) - 1, 0), 2, 2))
-    transition[:, 0, 1] = transition[:, 1, 0] = switch * np.minimum(share[1:], share[:-1])
+    transition[:, 0, 1] = transition[:, 1, 0] = change + switch * np.minimum(share[1:], share[:-1])
     return np.where(viterbi(unary - unary.min(-1, keepdims=True), transition) == 0, 1, -1)
 
 

@@ -137,6 +137,20 @@ def test_a_lone_wrong_sign_is_corrected_and_a_flip_through_flat_kept():
     assert (path[:6] == 1).all() and (path[6:] == -1).all()
 
 
+def test_a_flat_frame_does_not_let_its_references_alone_flip_the_segment():
+    frames = 12
+    share = np.full(frames, 0.6)
+    share[5:8] = 0.0                                # laid flat there (its image as long as the segment)
+    unary = np.tile([0.0, 2.0], (frames, 1))
+    unary[6] = [0.5, 0.0]                           # the flat frame's references lean to -1
+    assert (sign_path(unary, share, switch=10.0)[6] == -1)       # a change costs nothing there ...
+    assert (sign_path(unary, share, switch=10.0, change=1.0) == 1).all()   # ... unless any change costs
+    # a real flip through flat is still taken: the frames after it agree
+    unary[6:] = [1.5, 0.0]
+    path = sign_path(unary, share, switch=10.0, change=1.0)
+    assert (path[:6] == 1).all() and (path[6:] == -1).all()
+
+
 def test_viterbi_finds_the_cheapest_path():
     rng = np.random.default_rng(3)
     unary, transition = rng.uniform(0, 1, (5, 3)), rng.uniform(0, 1, (4, 3, 3))

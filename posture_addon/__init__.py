@@ -8,6 +8,7 @@
     reconstruction  Reconstruct and solving it again (flip, candidate); the target armature rule
     feet, keying helpers of steps 8 and 9 (keying: Actions, bulk keys, the Blender version branch)
     shot         a shot's markers keyed per frame, its skipped frames, its figures
+    detection    Detect Markers: the detector in process or through the Detector Python, on a still or a shot
     detected     a detected marker's confidence kept per frame
     shot_reconstruction  Reconstruct Sequence: core.sequence stepped, the shot keyed into an Action
     tracking     markers carried forward with Blender's movie clip tracker

@@ -135,7 +135,7 @@ class POSTURE_PG_object(bpy.types.PropertyGroup):
     joint: StringProperty(name="Joint", description="The joint this marker stands for")
     hidden: BoolProperty(name="Hidden", description="The joint is not visible in the photo (keyed per frame "
                                                     "in a shot)")
-    # a detector's marker (operators/detect.py; keyed per frame in a shot): its confidence holds while
+    # a detector's marker (detection.py; keyed per frame in a shot): its confidence holds while
     # the marker stays where the detector put it (scene.marker_confidence)
     confidence: FloatProperty(name="Confidence", default=1.0, min=0.0, max=1.0,
                               description="How sure the 2D pose detector was of this joint (1: placed by hand)")

@@ -1,4 +1,4 @@
-"""Detect Markers (posture_addon/operators/detect.py): the detector's figure becomes the 14 markers,
+"""Detect Markers (posture_addon/detection.py, operators/detect.py): the detector's figure becomes the 14 markers,
 null joints hidden markers, doubtful ones flagged until moved; a failure leaves the scene as it was.
 A stubbed landmark model drives the operator everywhere; the real detector (in Blender's process,
 and through the Detector Python preference) runs where it is installed and ../shared has photos:
@@ -52,7 +52,7 @@ def reference(clean, tmp_path):
 
 @pytest.fixture
 def op(posture, monkeypatch):
-    return posture.posture_addon.operators.detect
+    return posture.posture_addon.detection
 
 
 def stubbed(monkeypatch, op, stub):

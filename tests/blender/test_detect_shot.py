@@ -1,4 +1,4 @@
-"""Detect Markers on a shot (posture_addon/operators/detect.py): every frame of a movie or image
+"""Detect Markers on a shot (posture_addon/detection.py, operators/detect.py): every frame of a movie or image
 sequence detected and keyed, null joints hidden on their frames, the confidence per frame; cancel
 leaves the scene as it was; the person box reaches the detector, in process and through the
 Detector Python; a folder `core detect` writes from a movie imports as keyed markers. A stubbed
@@ -33,7 +33,12 @@ def movie_file(posture, tmp_path_factory):
 
 @pytest.fixture
 def op(posture):
-    return posture.posture_addon.operators.detect
+    return posture.posture_addon.detection
+
+
+@pytest.fixture
+def person_box(posture):
+    return posture.posture_addon.operators.person_box
 
 
 @pytest.fixture
@@ -160,7 +165,7 @@ def test_nobody_on_any_frame_or_no_detector_cancels(reference, pa, op, monkeypat
     assert h.scene_state(reference) == before and not pa.scene.marker_objects(scene)
 
 
-def test_the_person_box_reaches_the_detector_and_is_drawn(reference, posture, pa, op, monkeypatch):
+def test_the_person_box_reaches_the_detector_and_is_drawn(reference, posture, pa, op, monkeypatch, person_box):
     stub = stubbed(monkeypatch, op)
     scene = reference.scene
     s = scene.posture
@@ -189,21 +194,21 @@ def test_the_person_box_reaches_the_detector_and_is_drawn(reference, posture, pa
     assert not s.use_box and pa.draw.box_lines(scene) == []
     with pytest.raises(RuntimeError, match="needs the 3D View"):      # dragging needs a 3D View
         bpy.ops.posture.set_person_box(source='DRAW')
-    assert op.box_corners((50, 60), (10, 20)) == ((10, 20), (50, 60))   # dragged up and left
+    assert person_box.box_corners((50, 60), (10, 20)) == ((10, 20), (50, 60))   # dragged up and left
     with pytest.raises(posture.core.errors.BadInput, match="X1 > X0"):
-        op.box_corners((10, 10), (10, 50))
+        person_box.box_corners((10, 10), (10, 50))
 
 
-def test_drawing_the_box_a_drag_or_two_clicks(op):
-    drag = op.BoxDrag()
+def test_drawing_the_box_a_drag_or_two_clicks(op, person_box):
+    drag = person_box.BoxDrag()
     assert not drag.press((40, 30))
     drag.move((90, 100))
     assert drag.last == (90, 100)                 # shown while dragged
     assert drag.release((120, 110)) and (drag.first, drag.last) == ((40, 30), (120, 110))
-    clicks = op.BoxDrag()
+    clicks = person_box.BoxDrag()
     assert not clicks.press((120, 110)) and not clicks.release((121, 110))   # a click, not a drag
     assert clicks.press((40, 30))
-    assert op.box_corners(clicks.first, clicks.last) == ((40, 30), (120, 110))
+    assert person_box.box_corners(clicks.first, clicks.last) == ((40, 30), (120, 110))
 
 
 def stand_in_python(tmp_path):

@@ -344,14 +344,6 @@ def _count(text: str) -> int:
     return value
 
 
-def _pitch(text: str) -> float:
-    """--pitch-max: degrees from 0 to 80 (a camera looking down by more sees no person's posture)."""
-    value = _finite(text)
-    if not 0.0 <= value <= 80.0:
-        raise argparse.ArgumentTypeError(f"must be from 0 to 80 degrees, not {text}")
-    return value
-
-
 def _finite(text: str) -> float:
     try:
         value = float(text)
@@ -362,18 +354,19 @@ def _finite(text: str) -> float:
     return value
 
 
-def _fps(text: str) -> float:
-    value = _finite(text)
-    if not 0.001 <= value <= 1000.0:
-        raise argparse.ArgumentTypeError(f"must be from 0.001 to 1000 frames per second, not {text}")
-    return value
+def _within(lo: float, hi: float, what: str):
+    """An argparse type: a finite number from lo to hi, `what` naming the range in the message."""
+    def parse(text: str) -> float:
+        value = _finite(text)
+        if not lo <= value <= hi:
+            raise argparse.ArgumentTypeError(f"must be from {what}, not {text}")
+        return value
+    return parse
 
 
-def _smoothing(text: str) -> float:
-    value = _finite(text)
-    if not 0.0 <= value <= 100.0:
-        raise argparse.ArgumentTypeError(f"must be from 0 (none) to 100 frames, not {text}")
-    return value
+_pitch = _within(0.0, 80.0, "0 to 80 degrees")   # a camera looking down by more sees no person's posture
+_fps = _within(0.001, 1000.0, "0.001 to 1000 frames per second")
+_smoothing = _within(0.0, 100.0, "0 (none) to 100 frames")
 
 
 def build_parser() -> argparse.ArgumentParser:

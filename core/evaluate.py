@@ -245,7 +245,12 @@ def format_table(summary: dict) -> str:
             for seg in LEG_SEGMENTS:
                 label = f"{seg} {phase}"
                 lines.append([label] + [f"{summary[c][key][seg]:.2%}" if key in summary[c] else "-" for c in cols])
-    widths = [max(len(row[i]) for row in lines) for i in range(len(cols) + 1)]
+    return markdown_table(lines)
+
+
+def markdown_table(lines: list) -> str:
+    """Rows of cells (the first the header) as an aligned Markdown table."""
+    widths = [max(len(row[i]) for row in lines) for i in range(len(lines[0]))]
     out = []
     for n, row in enumerate(lines):
         out.append("| " + " | ".join(cell.ljust(w) for cell, w in zip(row, widths)) + " |")

@@ -33,7 +33,7 @@ import numpy as np
 
 from .body import JOINT_INDEX as J, N_VIEWS, PERSON_HEIGHT, camera_direction, facing_angle, view_rotation
 from .errors import BadInput
-from .evaluate import IMAGE_SIZE, NOISE_PX, draw_view, focal_length, perspective
+from .evaluate import IMAGE_SIZE, NOISE_PX, draw_view, focal_length, markdown_table, perspective
 from .figure import Figure
 from .metrics import (acceleration_errors_mm, depth_sign_counts, no_answer, pa_mpjpe_mm,
                       spurious_flips_per_second, true_flips_per_second)
@@ -266,10 +266,4 @@ def format_table(summary: dict) -> str:
                 row = summary[mode][clip]
                 lines.append([clip, mode] + [fmt.format(row[key]) if row[key] == row[key] else "-"
                                              for _, key, fmt in COLUMNS])
-    widths = [max(len(row[i]) for row in lines) for i in range(len(lines[0]))]
-    out = []
-    for n, row in enumerate(lines):
-        out.append("| " + " | ".join(cell.ljust(w) for cell, w in zip(row, widths)) + " |")
-        if n == 0:
-            out.append("|" + "|".join("-" * (w + 2) for w in widths) + "|")
-    return "\n".join(out)
+    return markdown_table(lines)

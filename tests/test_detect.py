@@ -3,8 +3,6 @@ format, null joints, --box, following a person through a movie, file naming and 
 detector blocked (exit 2, one line); and, where the detector and ../shared are both present, the
 real detector on a labelled photo."""
 
-import contextlib
-import io
 import json
 import math
 import sys
@@ -15,8 +13,8 @@ import pytest
 
 import core.detect as detect
 from core.body import JOINTS, view_angle, view_rotation
-from core.cli import main
 from core.figure import parse_figure
+from tests import cli_run
 
 PHOTOS = Path(__file__).resolve().parents[2] / "shared" / "data" / "photos"
 
@@ -107,13 +105,9 @@ def stub(monkeypatch):
 
 
 def run_main(*argv):
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            status = main([str(a) for a in argv])
-        except SystemExit as exc:
-            status = exc.code
-    return status, err.getvalue()
+    """(status, stderr) of `python -m core ARGV...`."""
+    status, _, err = cli_run.run_main(argv)
+    return status, err
 
 
 def figures(folder):

@@ -5,7 +5,6 @@ Hypothesis mutates figures, libraries, BVH text and options, and runs them in pr
 `core.cli.main(argv)`; a few cases also run as a real subprocess.
 """
 
-import contextlib
 import io
 import json
 import math
@@ -20,9 +19,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from core.body import JOINTS, plane_to_pixels, view_angle, view_rotation
-from core.cli import main
 from core.library import PostureLibrary
 from tests.bvh_text import CMU_HUMANOID, channel_count, make_bvh_text
+from tests.cli_run import run_main
 from tests.postures import random_postures
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -38,17 +37,6 @@ def valid_figure(i=3, k=2, scale=300.0, **extra) -> dict:
     pts = plane_to_pixels(truth[:, :2] * scale) + 500
     return {"format": "posture-figure/1", "image": {"width": 1000, "height": 1000}, "root_direction": k,
             "joints": {n: [float(p[0]), float(p[1])] for n, p in zip(JOINTS, pts)}, **extra}
-
-
-def run_main(argv):
-    """main(argv) in process: (status, stdout, stderr)."""
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            status = main([str(a) for a in argv])
-        except SystemExit as exc:           # argparse's own exit
-            status = exc.code
-    return status, out.getvalue(), err.getvalue()
 
 
 def _strict(text: str):

@@ -4,8 +4,6 @@ Shots are made here: a library posture blending into another while it turns, see
 projected with a little labelling noise.
 """
 
-import contextlib
-import io
 import json
 from dataclasses import replace
 from pathlib import Path
@@ -17,13 +15,13 @@ import pytest
 from core.body import (JOINT_INDEX as J, JOINTS, N_VIEWS, SEGMENT_CHILD, SEGMENT_NAMES, SEGMENT_PARENT,
                        plane_to_pixels, view_angle, view_rotation)
 from core.bvh import forward_kinematics, read_bvh
-from core.cli import main
 from core.figure import Figure, figure_to_dict
 from core.library import PostureLibrary
 from core.reconstruct import Result, reconstruct
 from core.sequence import (SKIPPED, SequenceOptions, reconstruct_sequence, shot_lengths, sign_path, solve_shot,
                            viterbi)
 from core.skeleton import Skeleton, bone_lengths, smooth
+from tests.cli_run import run_main
 from tests.postures import random_postures
 
 LIBRARY = PostureLibrary.from_joints(random_postures(300, seed=7), "random")
@@ -196,16 +194,6 @@ def test_shot_lengths_are_the_frames_shares_at_their_median_size_and_the_image_b
 
 
 # ------------------------------------------------------------------ the command line
-
-def run_main(argv):
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            status = main([str(a) for a in argv])
-        except SystemExit as exc:
-            status = exc.code
-    return status, out.getvalue(), err.getvalue()
-
 
 def write_shot(folder: Path, frames=8, own_frames=True, skip=(), bad=()):
     lib = folder / "lib.npz"

@@ -263,12 +263,16 @@ def cmd_evaluate(args):
           f"seed {args.seed}; method {args.method}; {time.perf_counter() - t0:.1f} s")
     print(format_table(summary))
     if args.json:
-        meta = {"library": list(map(str, args.library)), "test": list(map(str, args.test)), "seed": args.seed,
-                "every": args.every, "step": args.step, "feet_on_floor": args.feet_on_floor,
-                "library_postures": len(library), "method": args.method,
-                "with_camera": args.with_camera, "no_lengths": args.no_lengths, "pitch_max": args.pitch_max}
+        meta = _report_meta(args, library, every=args.every, no_lengths=args.no_lengths, pitch_max=args.pitch_max)
         write_report(args.json, summary, records, meta, _input_files(args.library) + _input_files(args.test))
     return 0
+
+
+def _report_meta(args, library, **mode) -> dict:
+    """What an evaluation report records of its run: the inputs and options, then the mode's own."""
+    return {"library": list(map(str, args.library)), "test": list(map(str, args.test)), "seed": args.seed,
+            "step": args.step, "feet_on_floor": args.feet_on_floor, "library_postures": len(library),
+            "method": args.method, "with_camera": args.with_camera, **mode}
 
 
 def _evaluate_sequence(args, library, clips, options):
@@ -289,10 +293,7 @@ def _evaluate_sequence(args, library, clips, options):
           f"from {len(clips)} clips; seed {args.seed}; method {args.method}; {time.perf_counter() - t0:.1f} s")
     print(format_table(summary))
     if args.json:
-        meta = {"library": list(map(str, args.library)), "test": list(map(str, args.test)), "seed": args.seed,
-                "sequence": True, "modes": list(modes), "frames": args.frames, "step": args.step,
-                "feet_on_floor": args.feet_on_floor, "library_postures": len(library), "method": args.method,
-                "with_camera": args.with_camera}
+        meta = _report_meta(args, library, sequence=True, modes=list(modes), frames=args.frames)
         write_report(args.json, summary, [f for s in scores for f in s.frame_scores], meta,
                      _input_files(args.library) + _input_files(args.test))
     return 0

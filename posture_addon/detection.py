@@ -129,16 +129,23 @@ def _through(python, path, box) -> dict:
             return json.load(f)
 
 
-def detect_figure(context, path, box) -> dict:
-    """The detector's posture-figure/1 for the image at `path` (box: pixels or None)."""
+def detector_route(context) -> str | None:
+    """Where the detector runs: None in Blender's process, else the Detector Python's path (for
+    `-m core detect`); BadInput where neither can run it."""
     if detector_importable():
-        return _in_process(path, box)
+        return None
     python = detector_python(context)
     if python:
-        return _through(python, path, box)
+        return python
     raise BadInput(WHERE, "the 2D pose detector is not available in Blender: set the add-on preference "
                           "Detector Python to a Python that has it (make setup-detect installs it into the "
                           "repository's .venv)")
+
+
+def detect_figure(context, path, box) -> dict:
+    """The detector's posture-figure/1 for the image at `path` (box: pixels or None)."""
+    python = detector_route(context)
+    return _in_process(path, box) if python is None else _through(python, path, box)
 
 
 def reference_image(scene):
@@ -394,14 +401,8 @@ class Through(ShotDetect):
 
 def shot_detect(context, shot_frames: ShotFrames, box) -> ShotDetect:
     """The detector over the frames, in process when it can be, else through the Detector Python."""
-    if detector_importable():
-        return InProcess(shot_frames, box)
-    python = detector_python(context)
-    if python:
-        return Through(shot_frames, box, python)
-    raise BadInput(WHERE, "the 2D pose detector is not available in Blender: set the add-on preference "
-                          "Detector Python to a Python that has it (make setup-detect installs it into the "
-                          "repository's .venv)")
+    python = detector_route(context)
+    return InProcess(shot_frames, box) if python is None else Through(shot_frames, box, python)
 
 
 def shot_root_direction(directions) -> str:

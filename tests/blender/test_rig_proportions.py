@@ -47,6 +47,9 @@ def library(posture):
     return h.library_of(h.mannequin_postures(300, seed=1))
 
 
+DOUBLE_LEGS = {f"{s}_{p}_leg": 2.0 for s in ("left", "right") for p in ("upper", "lower")}
+
+
 def _reconstruct(ctx, ob):
     ctx.scene.posture.armature = ob
     assert bpy.ops.posture.reconstruct() == {'FINISHED'}
@@ -63,8 +66,7 @@ def test_long_legged_rig_gets_the_mannequins_directions_and_reports_its_distance
     want = _reconstruct(ctx, mannequin)
     last = ctx.scene.posture.result
     fitted = last.residual_mean_px
-    legs = {f"{s}_{p}_leg": 2.0 for s in ("left", "right") for p in ("upper", "lower")}
-    long_legs = scaled_mannequin(ctx, "Long Legs", legs)
+    long_legs = scaled_mannequin(ctx, "Long Legs", DOUBLE_LEGS)
     lengths = pa.rigs.rest_segment_lengths(long_legs, pa.rigs.resolve_mapping(long_legs))
     assert lengths["left_lower_leg"] == pytest.approx(2 * pa.rigs.rest_segment_lengths(
         mannequin, pa.rigs.resolve_mapping(mannequin))["left_lower_leg"])
@@ -89,8 +91,7 @@ def test_rig_is_the_person_gives_core_its_lengths(clean, tmp_path, library):
     ctx = clean
     pa = h.load_package().posture_addon
     setup_scene(ctx, tmp_path, library, index=7, k=2)
-    legs = {f"{s}_{p}_leg": 2.0 for s in ("left", "right") for p in ("upper", "lower")}
-    ob = scaled_mannequin(ctx, "Long Legs", legs)
+    ob = scaled_mannequin(ctx, "Long Legs", DOUBLE_LEGS)
     mapping = pa.rigs.resolve_mapping(ob)
     assert not pa.reconstruction.gather(ctx, ob).figure.segment_lengths
     ob.posture.rig_is_person = True

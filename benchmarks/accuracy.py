@@ -2,14 +2,16 @@
 
     .venv/bin/python benchmarks/accuracy.py ../shared/data/mocap [--split WALK VARIED] [--seeds 0 1 2]
                                             [--methods paper posture] [--library builtin]
-                                            [--no-lengths] [--pitch-max DEG]
+                                            [--no-lengths] [--pitch-max DEG] [--scale-segments X]
 
 Prints, per split, method and seed, a table with one column per test group
 and one overall (pivotal and reconstructed nRMSE, PA-MPJPE, segment angle
 error, length ratio error, depth-sign accuracy, failures, ms per figure) and
 the FEET rows (leg segments of the level-feet figures, with the feet-floor
 constraint off and on). Splits: WALK, VARIED, DEV, CROSS (benchmarks/splits.py);
---no-lengths and --pitch-max as `evaluate`'s (CONTRACT §7.1). The libraries
+--no-lengths and --pitch-max as `evaluate`'s (CONTRACT §7.1); --scale-segments 0.15 is
+issue 9's +-15% row (each test segment scaled by its own factor in U[0.85, 1.15],
+core.evaluate). The libraries
 are built from the mocap folder on the fly; nothing derived from it is saved
 unless --cache names a folder outside the repository.
 """
@@ -54,6 +56,13 @@ def library_for(name, mocap, library, cache):
     return lib
 
 
+def _spread(text):
+    value = float(text)
+    if not 0.0 <= value < 1.0:
+        raise argparse.ArgumentTypeError(f"the spread must be in [0, 1), not {text}")
+    return value
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("mocap", help="the mocap folder (../shared/data/mocap)")
@@ -65,6 +74,8 @@ def main(argv=None):
     parser.add_argument("--quiet", action="store_true", help="only the summary lines")
     parser.add_argument("--no-lengths", action="store_true", help="figures without segment_lengths (CONTRACT §7.1)")
     parser.add_argument("--pitch-max", type=float, metavar="DEG", help="tilt the camera by [-min(5, DEG), DEG] degrees (15: the tilted case)")
+    parser.add_argument("--scale-segments", type=_spread, metavar="X",
+                        help="scale each test segment by a factor drawn in [1 - X, 1 + X] (0.15: the +-15%% row)")
     args = parser.parse_args(argv)
 
     summary_lines = []
@@ -76,7 +87,8 @@ def main(argv=None):
             for seed in args.seeds:
                 t0 = time.perf_counter()
                 summary = summarise(evaluate(library, clips, seed=seed, options=Options.named(method),
-                                             no_lengths=args.no_lengths, pitch_max=args.pitch_max))
+                                             no_lengths=args.no_lengths, pitch_max=args.pitch_max,
+                                             scale_segments=args.scale_segments))
                 per_seed.append(summary["overall"])
                 if not args.quiet:
                     print(f"\n## {name}, library {args.library} ({len(library)} postures), method {method}, "

@@ -15,6 +15,13 @@ The pitch is drawn uniformly in [-min(5, pitch_max), pitch_max] degrees
 No lengths (CONTRACT §7.1's photo protocol): the figures carry no
 segment_lengths, and nRMSE is computed after scaling the estimate by one
 least-squares factor.
+Scaled segments (issue 9's "+-15%" row, a body unlike any in the data): with
+scale_segments x, each of the nine segments of the figure's posture is scaled
+by its own factor drawn uniformly in [1 - x, 1 + x] (mirror pairs drawn
+independently, so left and right may differ), the very last draws of a figure,
+so that a seed's other draws stay as they are. The directions and the girdle
+offsets are kept; the figure's segment_lengths (when given) are the scaled
+ones, and the height that normalises the errors stays the clip's.
 """
 
 from __future__ import annotations
@@ -26,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .body import (JOINT_INDEX as J, JOINTS, PERSON_HEIGHT, SEGMENT_INDEX, SEGMENT_NAMES, facing_angle,
+from .body import (JOINT_INDEX as J, JOINTS, PERSON_HEIGHT, SEGMENT_INDEX, SEGMENT_NAMES, facing_angle, rebuild,
                    segment_vectors, view_rotation, yaw_matrices)
 from .errors import BadInput
 from .figure import Figure
@@ -69,6 +76,20 @@ def draw_view(rng: np.random.Generator, height: float) -> View:
 def draw_pitch(rng: np.random.Generator, pitch_max: float) -> float:
     """A camera pitch in radians, uniform in [-min(5, pitch_max), pitch_max] degrees."""
     return float(np.radians(rng.uniform(-min(5.0, pitch_max), pitch_max)))
+
+
+def draw_segment_scales(rng: np.random.Generator, spread: float) -> np.ndarray:
+    """(9,) factors, one per segment, uniform in [1 - spread, 1 + spread]."""
+    return rng.uniform(1.0 - spread, 1.0 + spread, size=len(SEGMENT_NAMES))
+
+
+def scale_segments_of(joints: np.ndarray, factors: np.ndarray) -> np.ndarray:
+    """The posture (14, 3) with each segment's length times its factor (9,): directions and girdle
+    offsets kept, the pelvis where it was."""
+    vectors = segment_vectors(joints)
+    lengths = np.linalg.norm(vectors, axis=-1)
+    units = vectors / np.where(lengths > 0, lengths, 1.0)[:, None]
+    return rebuild(joints, units, lengths * factors, 1.0) + joints[J["pelvis"]]
 
 
 def camera_frame_truth(joints: np.ndarray, theta: float, pitch: float = 0.0) -> np.ndarray:
@@ -143,13 +164,14 @@ def _score(estimate, truth, height, rescale):
 
 def evaluate(library, clips, seed: int = 0, every: int = 10, feet_on_floor: bool = False,
              options: Options = Options(), progress=None, with_camera: bool = False, no_lengths: bool = False,
-             pitch_max: float | None = None) -> list[Record]:
+             pitch_max: float | None = None, scale_segments: float | None = None) -> list[Record]:
     """Run the protocol over test clips (objects with source, frames, joints, height).
 
     with_camera: give each figure its true camera (focal length and principal point), as a
     user with the photo's EXIF data would; the contract's protocol itself does not.
     no_lengths: the figures carry no segment_lengths (the photo protocol, CONTRACT §7.1).
     pitch_max: tilt the camera (the tilted case, CONTRACT §7.1; see the module's docstring).
+    scale_segments: scale each segment by a factor in [1 - x, 1 + x] (see the module's docstring).
     """
     rng = np.random.default_rng(seed)
     records = []
@@ -161,10 +183,15 @@ def evaluate(library, clips, seed: int = 0, every: int = 10, feet_on_floor: bool
             view = draw_view(rng, clip.height)
             if pitch_max is not None:
                 view.pitch = draw_pitch(rng, pitch_max)
+            given = lengths
+            if scale_segments is not None:
+                factors = draw_segment_scales(rng, scale_segments)
+                joints = scale_segments_of(joints, factors)
+                given = {n: l * f for (n, l), f in zip(lengths.items(), factors)}
             truth = camera_frame_truth(joints, view.theta, view.pitch)
             fig = Figure(name=f"{clip.source}#{int(clip.frames[i])}", points=project(truth, view, clip.height),
                          root_direction=view.k, width=IMAGE_SIZE, height=IMAGE_SIZE,
-                         segment_lengths={} if no_lengths else lengths)
+                         segment_lengths={} if no_lengths else given)
             if with_camera:
                 fig.camera = {"focal_px": focal_length(view, clip.height),
                               "principal_point": view.principal.tolist()}

@@ -1,4 +1,5 @@
-"""The evaluation protocol's photo and tilted cases (CONTRACT §7.1): no lengths, a pitched camera."""
+"""The evaluation protocol's photo and tilted cases (CONTRACT §7.1): no lengths, a pitched camera; and
+issue 9's scaled segments."""
 
 import math
 from types import SimpleNamespace
@@ -6,7 +7,9 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from core.evaluate import camera_frame_truth, draw_pitch, evaluate, summarise
+from core.body import segment_vectors
+from core.evaluate import (camera_frame_truth, draw_pitch, draw_segment_scales, evaluate, scale_segments_of,
+                           summarise)
 from core.library import PostureLibrary
 from tests.postures import random_postures
 
@@ -43,9 +46,38 @@ def test_the_new_cases_draw_after_the_old_ones():
     assert [r.k for r in photo] == [r.k for r in plain]                # the same figures, without lengths
     assert tilted[0].k == plain[0].k                                   # the pitch comes after a figure's draws
     assert [r.k for r in evaluate(LIBRARY, [CLIP], seed=3, every=5)] == [r.k for r in plain]
+    scaled = evaluate(LIBRARY, [CLIP], seed=3, every=5, scale_segments=0.15)
+    assert scaled[0].k == plain[0].k                                   # the factors come last too
 
 
-@pytest.mark.parametrize("case", [{}, {"no_lengths": True}, {"pitch_max": 15.0}])
+def test_scaled_segments_keep_directions_and_girdle():
+    joints = random_postures(1, seed=8)[0] + np.array([0.3, 1.0, -2.0])
+    factors = draw_segment_scales(np.random.default_rng(4), 0.15)
+    assert factors.shape == (9,) and np.all(np.abs(factors - 1.0) <= 0.15) and np.ptp(factors) > 0
+    scaled = scale_segments_of(joints, factors)
+    before, after = segment_vectors(joints), segment_vectors(scaled)
+    assert np.allclose(after, before * factors[:, None])              # each its own length, same direction
+    assert np.allclose(scaled[0], joints[0])                           # the pelvis stays
+    for anchor, joint in ((1, 2), (1, 5), (0, 8), (0, 11)):            # the girdle offsets are kept
+        assert np.allclose(scaled[joint] - scaled[anchor], joints[joint] - joints[anchor])
+
+
+def test_scaled_segments_give_the_scaled_lengths(monkeypatch):
+    import core.evaluate as ev
+    seen = []
+    real = ev.reconstruct
+    monkeypatch.setattr(ev, "reconstruct", lambda fig, *a, **k: seen.append(fig) or real(fig, *a, **k))
+    evaluate(LIBRARY, [CLIP], seed=2, every=20, scale_segments=0.15)
+    scaled = seen[0]
+    seen.clear()
+    evaluate(LIBRARY, [CLIP], seed=2, every=20)
+    lengths = ev.median_segment_lengths(CLIP.joints)
+    ratios = [scaled.segment_lengths[n] / lengths[n] for n in lengths]
+    assert all(0.85 <= r <= 1.15 for r in ratios) and max(ratios) - min(ratios) > 0.01
+    assert seen[0].segment_lengths == lengths                          # without the option, as before
+
+
+@pytest.mark.parametrize("case", [{}, {"no_lengths": True}, {"pitch_max": 15.0}, {"scale_segments": 0.15}])
 def test_every_case_is_scored_with_the_segment_angle(case):
     overall = summarise(evaluate(LIBRARY, [CLIP], seed=1, every=5, **case))["overall"]
     assert overall["figures"] == 8 and overall["failures"] == 0

@@ -3,6 +3,7 @@
     .venv/bin/python benchmarks/accuracy.py ../shared/data/mocap [--split WALK VARIED] [--seeds 0 1 2]
                                             [--methods paper posture] [--library builtin]
                                             [--no-lengths] [--pitch-max DEG] [--scale-segments X]
+                                            [--every N]
 
 Prints, per split, method and seed, a table with one column per test group
 and one overall (pivotal and reconstructed nRMSE, PA-MPJPE, segment angle
@@ -68,6 +69,7 @@ def main(argv=None):
     parser.add_argument("mocap", help="the mocap folder (../shared/data/mocap)")
     parser.add_argument("--split", nargs="+", default=["WALK", "VARIED"])
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
+    parser.add_argument("--every", type=int, default=10, help="every N-th frame of each test clip (10: the protocol)")
     parser.add_argument("--methods", nargs="+", default=["paper", "posture"], choices=METHODS)
     parser.add_argument("--library", default="split", help="'split' (the split's own) or 'builtin'")
     parser.add_argument("--cache", help="folder for built libraries (outside the repository)")
@@ -86,7 +88,7 @@ def main(argv=None):
             per_seed = []
             for seed in args.seeds:
                 t0 = time.perf_counter()
-                summary = summarise(evaluate(library, clips, seed=seed, options=Options.named(method),
+                summary = summarise(evaluate(library, clips, seed=seed, every=args.every, options=Options.named(method),
                                              no_lengths=args.no_lengths, pitch_max=args.pitch_max,
                                              scale_segments=args.scale_segments))
                 per_seed.append(summary["overall"])

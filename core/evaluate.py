@@ -164,7 +164,7 @@ def _score(estimate, truth, height, rescale):
 
 def evaluate(library, clips, seed: int = 0, every: int = 10, feet_on_floor: bool = False,
              options: Options = Options(), progress=None, with_camera: bool = False, no_lengths: bool = False,
-             pitch_max: float | None = None, scale_segments: float | None = None) -> list[Record]:
+             pitch_max: float | None = None, scale_segments: float | None = None, observe=None) -> list[Record]:
     """Run the protocol over test clips (objects with source, frames, joints, height).
 
     with_camera: give each figure its true camera (focal length and principal point), as a
@@ -172,6 +172,8 @@ def evaluate(library, clips, seed: int = 0, every: int = 10, feet_on_floor: bool
     no_lengths: the figures carry no segment_lengths (the photo protocol, CONTRACT §7.1).
     pitch_max: tilt the camera (the tilted case, CONTRACT §7.1; see the module's docstring).
     scale_segments: scale each segment by a factor in [1 - x, 1 + x] (see the module's docstring).
+    observe(record, estimate, truth): called for every figure, for finer measures than a Record's
+    (benchmarks/segments.py's per segment and per joint).
     """
     rng = np.random.default_rng(seed)
     records = []
@@ -217,6 +219,8 @@ def evaluate(library, clips, seed: int = 0, every: int = 10, feet_on_floor: bool
                 off, on = (estimate, other) if not feet_on_floor else (other, estimate)
                 rec.legs, rec.legs_floor = leg_errors(off, truth, clip.height), leg_errors(on, truth, clip.height)
             records.append(rec)
+            if observe:
+                observe(rec, estimate, truth)
         if progress:
             progress(n, len(clips), clip.source)
     return records

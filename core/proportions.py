@@ -14,7 +14,14 @@ a photo has none. Here they are the most probable lengths given
   CROSS when measured there, so the depths' model was kept: a choice made after
   seeing those splits, and recorded as such in BENCHMARKS.md;
 - the population: each segment's share of the body varies around a mean, the
-  log-ratio l_j / (c mu_j) with a spread sigma_j per segment, the size c free;
+  log-ratio l_j / (c mu_j) with a spread sigma_j per segment, the size c free.
+  The torso's mean is the shoulder-to-hip span (shoulder height less hip height),
+  so its prior is on the torso plus its girdle offsets along it (the pelvis's
+  height above the hips' midpoint and the shoulders' midpoint's above the neck,
+  from the figure): rigs put the pelvis and the neck at different heights of the
+  trunk (a CMU "Hips" about 0.08 H above the hip joints and its "Neck" 0.05 H
+  below the shoulders; the CC rig's near the hips' and above the shoulders'),
+  while their shoulder and hip joints agree;
 - mirror segments share one length (left = right), so the better seen side
   measures both;
 - whatever the figure knows: given segment lengths are kept exactly (and fix the
@@ -44,12 +51,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .body import SEGMENT_CHILD, SEGMENT_NAMES, SEGMENT_PARENT
+from .body import JOINT_INDEX as J, SEGMENT_CHILD, SEGMENT_NAMES, SEGMENT_PARENT
 
 # Fractions of standing height H (Winter Fig. 4.1, after Drillis & Contini): upper arm 0.186 H
 # (shoulder to elbow), forearm 0.146 H, thigh 0.245 H (hip to knee), leg 0.246 H (knee to
 # ankle); the torso from the hips' midpoint (0.530 H, greater trochanter) to the neck's base
-# (0.818 H, the shoulders' height) is 0.288 H.
+# (0.818 H, the shoulders' height) is 0.288 H: the shoulder-to-hip span (see estimate's prior).
 STATURE_FRACTION = {"torso": 0.288, "upper_arm": 0.186, "lower_arm": 0.146, "upper_leg": 0.245, "lower_leg": 0.246}
 # Standing height = (torso + upper leg + lower leg) / 0.779: the rest of it is the head and
 # neck above the neck's base (0.182 H) and the ankle's height above the floor (0.039 H).
@@ -74,6 +81,7 @@ class ProportionsOptions:
     grid: int = 57                  # lengths tried per segment
     lean_grid: int = 41             # depth fractions tried per length
     rounds: int = 1                 # rounds of estimate -> refit the references at the new lengths
+    span_prior: bool = True         # the torso's prior on the shoulder-to-hip span (see estimate)
 
 
 def standing_height(lengths: np.ndarray) -> float:
@@ -118,6 +126,24 @@ def _vertex(e, t, i):
     return t[i]
 
 
+def _girdle_along_torso(points, visible, scale, references, weights) -> float:
+    """How much longer the shoulder-to-hip span is than the torso, along the torso, in units: the
+    pelvis's height above the hips' midpoint plus the shoulders' midpoint's above the neck. The
+    figure shows the two offsets in the image (points / s), the references give their depth and the
+    torso's direction. 0 when one of those six joints is hidden."""
+    ends = [J[n] for n in ("pelvis", "neck", "left_hip", "right_hip", "left_shoulder", "right_shoulder")]
+    if not np.all(visible[ends]):
+        return 0.0
+
+    def girdle(p):                                         # (..., 14, k) -> (..., k)
+        return (0.5 * (p[..., J["left_shoulder"], :] + p[..., J["right_shoulder"], :]) - p[..., J["neck"], :]
+                - 0.5 * (p[..., J["left_hip"], :] + p[..., J["right_hip"], :]) + p[..., J["pelvis"], :])
+
+    offset = np.append(girdle(points) / scale, np.dot(weights, girdle(references)[:, 2]))
+    torso = np.dot(weights, references[:, J["neck"]] - references[:, J["pelvis"]])
+    return float(np.dot(offset, torso) / max(np.linalg.norm(torso), 1e-12))
+
+
 def estimate(points: np.ndarray, visible: np.ndarray, lengths: np.ndarray, known: np.ndarray, scale: float,
              references: np.ndarray, weights: np.ndarray, size_known: bool = False,
              opts: ProportionsOptions = ProportionsOptions(), confidence=None) -> np.ndarray:
@@ -151,12 +177,23 @@ def estimate(points: np.ndarray, visible: np.ndarray, lengths: np.ndarray, known
     base = np.log(lengths[first] / MEAN[first])            # (G,) log-ratio to the mean at t = 0
     fixed = known[first]
     sd = opts.spread * np.array([PEOPLE_SPREAD[g] for g in GROUPS])
+    girdle = _girdle_along_torso(points, visible, scale, references, weights) if opts.span_prior else 0.0
+
+    def ratio(g, shifts):
+        """The log-ratio to its mean of what group g's prior is on, at these shifts: the torso's is
+        the shoulder-to-hip span, the torso plus its girdle."""
+        if g != 0 or girdle == 0.0:
+            return base[g] + shifts
+        span = np.maximum(lengths[first[0]] * np.exp(shifts) + girdle, 1e-3 * lengths[first[0]])
+        return np.log(span / MEAN[first[0]])
+
     shift = np.zeros(len(GROUPS))
     log_c = float(np.mean(base)) if size_known else None
     for _ in range(4):                                     # size c <-> lengths, coordinate descent
-        c = log_c if size_known else float(np.sum((base + shift) / sd ** 2) / np.sum(1 / sd ** 2))
+        at = np.array([ratio(g, shift[g]) for g in range(len(GROUPS))])
+        c = log_c if size_known else float(np.sum(at / sd ** 2) / np.sum(1 / sd ** 2))
         for g in np.flatnonzero(~fixed):
-            e = profile[g] + (base[g] + t - c) ** 2 / (2 * sd[g] ** 2)
+            e = profile[g] + (ratio(g, t) - c) ** 2 / (2 * sd[g] ** 2)
             shift[g] = _vertex(e, t, int(e.argmin()))
     out = np.where(known, lengths, lengths * np.exp(shift[GROUP_OF]))
     return out * (standing_height(lengths) / standing_height(out)) if size_known else out

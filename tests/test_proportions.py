@@ -10,8 +10,10 @@ from core.body import SEGMENT_NAMES, plane_to_pixels, rebuild, segment_vectors, 
 from core.errors import BadInput
 from core.figure import Figure, figure_to_dict, parse_figure
 from core.library import PostureLibrary
-from core.proportions import GROUP_OF, MEAN, standing_height, starting_lengths
-from core.reconstruct import reconstruct
+from core.body import JOINT_INDEX as J
+from core.proportions import (GROUP_OF, MEAN, ProportionsOptions, _girdle_along_torso, standing_height,
+                              starting_lengths)
+from core.reconstruct import Options, reconstruct
 from tests.postures import random_postures, segment_length
 
 LIBRARY = PostureLibrary.from_joints(random_postures(400, seed=3))
@@ -64,6 +66,46 @@ def test_a_persons_proportions_come_back_within_5_percent(n):
     error = np.abs(_ratios(got) / _ratios(PERSON) - 1)
     assert error.max() < 0.05, dict(zip(SEGMENT_NAMES, error.round(3)))
     assert np.allclose(got[GROUP_OF == 1][0], got[GROUP_OF == 1][1])   # left = right
+
+
+def _rig_with_a_short_torso(i, k, up=0.25, down=0.15):
+    """(figure, true lengths) of library posture i seen from k, on a rig whose pelvis sits `up` of
+    the torso higher and whose neck `down` lower (as CMU's "Hips" and "Neck" do against the CC
+    rig's): shoulders, hips and limbs where they were."""
+    joints = rebuild(LIBRARY.joints[i], LIBRARY.unit_vectors[i].astype(np.float64), LIBRARY_LENGTHS, 1.0)
+    torso = joints[J["neck"]] - joints[J["pelvis"]]
+    joints[J["pelvis"]] += up * torso
+    joints[J["neck"]] -= down * torso
+    camera = joints @ view_rotation(view_angle(k)).T
+    fig = Figure(f"rig{i}", plane_to_pixels(camera[:, :2] * 250.0) + [500.0, 500.0], root_direction=k,
+                 width=1000.0, height=1000.0)
+    return fig, _lengths(joints)
+
+
+@pytest.mark.parametrize("n", range(3))
+def test_a_rig_placing_pelvis_and_neck_elsewhere_keeps_its_torso(n):
+    """The torso's prior is on the shoulder-to-hip span, which the figure's girdle joints show."""
+    fig, truth = _rig_with_a_short_torso(*FLAT_VIEWS[n * (len(FLAT_VIEWS) // 3)])
+    errors = []
+    for span_prior in (True, False):
+        options = Options(proportions=ProportionsOptions(span_prior=span_prior))
+        got = _lengths(reconstruct(fig, LIBRARY, options=options).joints3d)
+        errors.append(abs(_ratios(got)[0] / _ratios(truth)[0] - 1))
+    assert errors[0] < 0.02 and errors[0] <= errors[1]
+
+
+def test_the_girdle_along_the_torso_is_the_span_less_the_torso():
+    i, k = FLAT_VIEWS[0]
+    joints = rebuild(LIBRARY.joints[i], LIBRARY.unit_vectors[i].astype(np.float64), LIBRARY_LENGTHS, 1.0)
+    camera = joints @ view_rotation(view_angle(k)).T
+    torso = camera[J["neck"]] - camera[J["pelvis"]]
+    span = 0.5 * (camera[J["left_shoulder"]] + camera[J["right_shoulder"]] - camera[J["left_hip"]]
+                  - camera[J["right_hip"]])
+    visible = np.ones(14, dtype=bool)
+    along = _girdle_along_torso(camera[:, :2] * 250.0, visible, 250.0, camera[None], np.ones(1))
+    assert along == pytest.approx(np.dot(span, torso) / np.linalg.norm(torso) - np.linalg.norm(torso))
+    visible[J["right_hip"]] = False
+    assert _girdle_along_torso(camera[:, :2] * 250.0, visible, 250.0, camera[None], np.ones(1)) == 0.0
 
 
 def test_a_person_height_sets_the_unit_and_changes_nothing_else():

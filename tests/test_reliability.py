@@ -157,7 +157,7 @@ def test_a_tiny_scale_is_written_exactly(tmp_path, library):
         status, out, err = run_main(["reconstruct", path, "--library", library])
         assert status == 0, err
         joints.append(np.array(list(_strict(out)["joints3d"].values())))
-    assert np.allclose(joints[1], joints[0] * 1e-6, rtol=1e-6, atol=1e-15)
+    assert np.allclose(joints[1], joints[0] * 1e-6, rtol=1e-6, atol=1e-13)   # the fits are float32: 1e-8 of the size
 
 
 @pytest.mark.parametrize("case", ["npy renamed", "bins a string", "format_version an array", "frame floats",

@@ -30,6 +30,7 @@ MAX_PIXELS = 1e6            # an image side, or a coordinate without an image
 IMAGE_MARGIN = 1.0          # joints and principal point may lie this many image sizes outside it
 MAX_JOINT_SPREAD = 50.0     # a joint lies within this many torso image lengths of the pelvis
 MAX_OFF_AXIS_DEG = 80.0     # with a camera: how far off its axis a joint can be seen
+MAX_PITCH_DEG = 80.0        # a camera's tilt, either way (as evaluate's --pitch-max)
 LENGTH_RANGE = (1e-9, 1e9)  # segment_lengths in any unit, but a person's
 
 
@@ -222,6 +223,12 @@ def _parse_camera(data, where, fig: "Figure") -> None:
                 raise BadInput(where, f"a joint lies {off:.1f} degrees off the camera's axis, more than any "
                                       f"photo sees: check camera.focal_px and camera.principal_point")
     fig.camera = {"focal_px": focal, "principal_point": None if pp is None else pp.tolist()}
+    if camera.get("pitch_deg") is not None:
+        pitch = _number(camera["pitch_deg"], where, "camera.pitch_deg")
+        if not -MAX_PITCH_DEG <= pitch <= MAX_PITCH_DEG:
+            raise BadInput(where, f"camera.pitch_deg = {pitch:g} is outside -{MAX_PITCH_DEG:g} to "
+                                  f"{MAX_PITCH_DEG:g} degrees: a camera steeper than that sees no posture")
+        fig.camera["pitch_deg"] = pitch
 
 
 def parse_figure(data, where: str) -> Figure:

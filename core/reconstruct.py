@@ -7,6 +7,8 @@ reconstruct() runs the figure's steps, one function each:
       -> pivotal_posture           re-ranked by their 2D fit (beyond the paper, core.rerank): the
                                    pivotal posture and the references that weigh on depths, with
                                    the lengths the figure lacks estimated from them (core.proportions)
+      -> camera_pitch              the references turned to a camera looking down or up (beyond the
+                                   paper, core.pitch): the figure's camera.pitch_deg, else estimated
       -> undo_perspective          the photo's perspective undone (beyond the paper, core.perspective)
       -> physical_constraint       segment depths from length ratios and their signs (Sec. 3.2.1)
       -> environmental_constraint  optional: feet on the floor (Sec. 3.2.2)
@@ -22,14 +24,14 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from . import environmental, perspective
+from . import environmental, perspective, pitch as camera_tilt
 from .body import (JOINT_INDEX as J, JOINTS, SEGMENT_CHILD, SEGMENT_NAMES, SEGMENT_PARENT, image_angle,
                    pixels_to_plane, rebuild, segment_vectors, view_angle, view_rotation)
 from .errors import BadInput
 from .figure import Figure
 from .physical import PhysicalOptions, PhysicalResult, reconstruct_physical
 from .proportions import ProportionsOptions, estimate, starting_lengths
-from .rerank import Fit, RerankOptions, lead, refit_scale, rerank
+from .rerank import Fit, RerankOptions, _pairs, _seen, lead, pair_confidence, refit_scale, rerank
 from .retrieval import RetrievalOptions, retrieve, scores, shortlist
 
 RESULT_FORMAT = "posture-result/1"
@@ -48,6 +50,8 @@ class Options:
     use_camera: bool = True         # a figure's camera (focal length): undo its perspective
     assumed_focal: float | None = 3.0  # no camera given: a typical photo's focal length, in image sizes
                                        # (of the larger side), centred; None: no perspective assumed
+    pitch: camera_tilt.PitchOptions | None = camera_tilt.PitchOptions()  # no pitch given: estimate it
+                                                                        # (None: the camera is level)
 
     @classmethod
     def paper(cls) -> "Options":
@@ -57,7 +61,7 @@ class Options:
         return cls(RetrievalOptions(tie_break="index"), None,
                    PhysicalOptions(girdle="pivotal", depth="paper", beta1="pivotal"),
                    proportions=None, feet_perspective=False, floor="fulcrum", use_camera=False,
-                   assumed_focal=None)
+                   assumed_focal=None, pitch=None)
 
     @classmethod
     def named(cls, method: str) -> "Options":
@@ -78,6 +82,7 @@ class Solve:
     references: tuple           # library postures kept as depth references, best fit first (() without re-ranking)
     pivotal: int
     depth_signs: dict           # the forced signs, segment -> +1/-1
+    pitch_deg: float = 0.0      # the camera's pitch the references were turned by (positive = looking down)
 
 
 @dataclass
@@ -98,6 +103,7 @@ class Result:
     flat: list = field(default_factory=list)
     solve: Solve | None = None      # to solve it again (resolve)
     changed: list = field(default_factory=list)   # segments the forced signs moved besides the forced ones
+    pitch_deg: float = 0.0          # the camera's pitch, given or estimated (core.pitch)
 
 
 @dataclass
@@ -112,6 +118,7 @@ class Pivot:
     joints: np.ndarray              # (14, 3) the pivotal posture in the camera frame, the figure's lengths
     fit: Fit | None = None          # the references (pivotal first) and their weights; None: the pivotal alone
     scale: float | None = None      # s from the fits; None: from the torso's beta_1 (Eq. 3)
+    pitch: float = 0.0              # the camera's pitch (radians) the references are seen by
 
     @property
     def references(self):
@@ -151,14 +158,14 @@ def segment_lengths_for(fig: Figure, library_lengths: np.ndarray, proportions: P
 
 
 def _fitted_references(fig: Figure, library, plane, k: int, candidates, proportions: int, options: Options,
-                       keep: int | None = None):
+                       keep: int | None = None, pitch: float = 0.0):
     """The re-ranking's fits (core.rerank) and the lengths they are built with: the person's
     lengths estimated with the fits (core.proportions), each round refitting the kept references
     at the new lengths. Returns (fit, lengths, girdle scale)."""
     lengths, girdle_scale, known = segment_lengths_for(fig, library.segment_lengths[proportions],
                                                        options.proportions)
     rr = options.rerank if keep is None else replace(options.rerank, keep=keep)
-    fit = rerank(library, candidates, plane, fig.visible, k, lengths, girdle_scale, rr, fig.confidence)
+    fit = rerank(library, candidates, plane, fig.visible, k, lengths, girdle_scale, rr, fig.confidence, pitch)
     if options.proportions is None or known.all():
         return fit, lengths, girdle_scale
     for _ in range(options.proportions.rounds):
@@ -168,7 +175,7 @@ def _fitted_references(fig: Figure, library, plane, k: int, candidates, proporti
         lengths = estimate(plane, fig.visible, lengths, known, scale, fit.joints, fit.weights,
                            fig.person_height is not None, options.proportions, fig.confidence)
         fit = rerank(library, fit.postures, plane, fig.visible, k, lengths, girdle_scale,
-                     replace(rr, keep=len(fit.postures)), fig.confidence)
+                     replace(rr, keep=len(fit.postures)), fig.confidence, pitch)
     return fit, lengths, girdle_scale
 
 
@@ -185,14 +192,40 @@ def retrieve_candidates(fig: Figure, library, alpha, voting, top_k: int, options
     return k, shortlist(library, alpha, voting, k, options.rerank.pool, options.retrieval, fig.confidence)
 
 
-def pivotal_posture(fig: Figure, library, plane, k: int, pool, top_k: int, options: Options) -> Pivot:
+def pivotal_posture(fig: Figure, library, plane, k: int, pool, top_k: int, options: Options,
+                    pitch: float = 0.0) -> Pivot:
     """The pivotal posture: the tables' best, or (re-ranking) the best 2D fit among the shortlist,
-    with the best fits kept as weighted references."""
+    with the best fits kept as weighted references, seen by a camera pitched by `pitch` radians."""
     if options.rerank is None:
         lengths, girdle_scale, _ = segment_lengths_for(fig, library.segment_lengths[pool[0]], options.proportions)
-        return _table_pivot(library, k, pool[:top_k].tolist(), int(pool[0]), lengths, girdle_scale, int(pool[0]))
-    fit, lengths, girdle_scale = _fitted_references(fig, library, plane, k, pool, int(pool[0]), options)
-    return _fitted_pivot(k, fit.postures[:top_k].tolist(), int(pool[0]), lengths, girdle_scale, fit, options)
+        return _table_pivot(library, k, pool[:top_k].tolist(), int(pool[0]), lengths, girdle_scale, int(pool[0]),
+                            pitch)
+    fit, lengths, girdle_scale = _fitted_references(fig, library, plane, k, pool, int(pool[0]), options,
+                                                    pitch=pitch)
+    return _fitted_pivot(k, fit.postures[:top_k].tolist(), int(pool[0]), lengths, girdle_scale, fit, options, pitch)
+
+
+def given_pitch(fig: Figure, options: Options) -> float | None:
+    """The pitch in degrees that is known: the figure's camera.pitch_deg (when cameras are used),
+    else Options.pitch.given_deg; None: to be estimated."""
+    pitch = (fig.camera or {}).get("pitch_deg") if options.use_camera else None
+    if pitch is None and options.pitch is not None:
+        pitch = options.pitch.given_deg
+    return pitch
+
+
+def camera_pitch(fig: Figure, plane, pivot: Pivot, options: Options) -> float:
+    """The camera's pitch in degrees (core.pitch): the most probable given the level camera's
+    references (level without them, or with Options.pitch None)."""
+    if options.pitch is None or pivot.fit is None:
+        return 0.0
+    a, b = _pairs(fig.visible)
+    vectors = pivot.fit.joints[:, b] - pivot.fit.joints[:, a]
+    energy = camera_tilt.reference_energy(vectors, pivot.fit.weights, plane[b] - plane[a],
+                                          pair_confidence(fig.confidence)[_seen(fig.visible)], options.pitch)
+    # in steps of 1/64 degree, far below what one image tells: exact in a float32 (Blender's
+    # FloatProperty keeps the solve), so solving again sees the very same pitch
+    return float(np.round(np.degrees(camera_tilt.most_probable(energy, options.pitch)) * 64.0) / 64.0)
 
 
 def undo_perspective(fig: Figure, plane, pivot: Pivot, feet: bool, options: Options):
@@ -233,10 +266,13 @@ def physical_constraint(fig: Figure, points, scale, pivot: Pivot, depth_signs: d
                                 references=pivot.references, weights=pivot.weights)
 
 
-def environmental_constraint(phys: PhysicalResult, floor: str):
+def environmental_constraint(phys: PhysicalResult, floor: str, pitch: float = 0.0):
     """The environmental constraint (Sec. 3.2.2): feet on the floor, the ankles kept near their
-    markers (a pixel is 1 / s). Returns (joints, floor height)."""
-    return environmental.feet_on_floor(phys.joints, floor, 1.0 / phys.scale if phys.scale > 0 else None)
+    markers (a pixel is 1 / s). The floor is level in the world: with the camera pitched by `pitch`
+    radians, the feet are put on it in the level camera's frame. Returns (joints, floor height)."""
+    joints, height = environmental.feet_on_floor(camera_tilt.levelled(phys.joints, pitch), floor,
+                                                 1.0 / phys.scale if phys.scale > 0 else None)
+    return camera_tilt.turned(joints, pitch), height
 
 
 # ---------------------------------------------------------------- reconstruct, and solve again
@@ -275,14 +311,19 @@ def reconstruct(fig: Figure, library, *, top_k: int = 10, feet_on_floor: bool | 
     plane, alpha, voting = figure_angles(fig)
     k, pool = retrieve_candidates(fig, library, alpha, voting, top_k, options)
     t_tables = time.perf_counter()
-    pivot = pivotal_posture(fig, library, plane, k, pool, top_k, options)
+    pitch_deg = given_pitch(fig, options)
+    pivot = pivotal_posture(fig, library, plane, k, pool, top_k, options, np.radians(pitch_deg or 0.0))
+    if pitch_deg is None:        # estimated from the level camera's fits, then the fits seen by that camera
+        pitch_deg = camera_pitch(fig, plane, pivot, options)
+        if pitch_deg:
+            pivot = pivotal_posture(fig, library, plane, k, pool, top_k, options, np.radians(pitch_deg))
     solve = Solve(k, pivot.proportions, () if pivot.fit is None else tuple(pivot.fit.postures.tolist()),
-                  pivot.pivotal if candidate is None else int(candidate), dict(depth_signs or {}))
+                  pivot.pivotal if candidate is None else int(candidate), dict(depth_signs or {}), float(pitch_deg))
     if candidate is not None:
         pivot = _choose(pivot, int(candidate), fig, library, plane, options)
     t1 = time.perf_counter()
     feet = fig.feet_on_floor if feet_on_floor is None else feet_on_floor
-    solved = _Solved(fig, plane, pivot, feet, options)
+    solved = _Solved(fig, plane, pivot, feet, options, pitch_deg)
     joints, floor = solved.final(solve.depth_signs)
     changed = solved.changed(solve.depth_signs, {}, set(solve.depth_signs))
     t2 = time.perf_counter()
@@ -323,23 +364,25 @@ def resolve(fig: Figure, library, solve: Solve, *, flip: str | None = None, cand
     fig = seen_with_confidence(fig)
     t0 = time.perf_counter()
     plane, alpha, voting = figure_angles(fig)
-    k = solve.root_direction
+    k, pitch = solve.root_direction, float(np.radians(solve.pitch_deg))
     if options.rerank is None or not solve.references:
         lengths, girdle_scale, _ = segment_lengths_for(fig, library.segment_lengths[solve.proportions],
                                                        options.proportions)
-        pivot = _table_pivot(library, k, [solve.pivotal], solve.proportions, lengths, girdle_scale, solve.pivotal)
+        pivot = _table_pivot(library, k, [solve.pivotal], solve.proportions, lengths, girdle_scale, solve.pivotal,
+                             pitch)
     else:
         fit, lengths, girdle_scale = _fitted_references(fig, library, plane, k, np.array(solve.references),
-                                                        solve.proportions, options, keep=len(solve.references))
+                                                        solve.proportions, options, keep=len(solve.references),
+                                                        pitch=pitch)
         pivot = _fitted_pivot(k, fit.postures[:top_k].tolist(), solve.proportions, lengths, girdle_scale, fit,
-                              options)
+                              options, pitch)
         solve = replace(solve, references=tuple(fit.postures.tolist()))
     pivotal = solve.pivotal if candidate is None else int(candidate)
     if pivotal != pivot.pivotal:
         pivot = _choose(pivot, pivotal, fig, library, plane, options)
     t1 = time.perf_counter()
     feet = fig.feet_on_floor if feet_on_floor is None else feet_on_floor
-    solved = _Solved(fig, plane, pivot, feet, options)
+    solved = _Solved(fig, plane, pivot, feet, options, solve.pitch_deg)
     before, forced, changed = solve.depth_signs, solve.depth_signs, []
     if flip is not None:
         sign = solved.physical(before).depth_signs[flip]
@@ -361,8 +404,9 @@ class _Solved:
     """The steps after the pivotal one, for any forced signs, each set solved once: the perspective
     is undone once (without forced signs) and every set is solved at those points and scale."""
 
-    def __init__(self, fig, plane, pivot, feet, options):
+    def __init__(self, fig, plane, pivot, feet, options, pitch_deg: float = 0.0):
         self.fig, self.pivot, self.feet, self.options = fig, pivot, feet, options
+        self.pitch = float(np.radians(pitch_deg))
         self.points, self.scale, free = undo_perspective(fig, plane, pivot, feet, options)
         self._physical = {} if free is None else {(): free}
         self._final = {}
@@ -379,7 +423,7 @@ class _Solved:
         key = tuple(sorted(signs.items()))
         if key not in self._final:
             phys = self.physical(signs)
-            self._final[key] = environmental_constraint(phys, self.options.floor) if self.feet \
+            self._final[key] = environmental_constraint(phys, self.options.floor, self.pitch) if self.feet \
                 else (phys.joints, None)
         return self._final[key]
 
@@ -402,18 +446,21 @@ def _check(library, candidate, depth_signs):
         raise BadInput("candidate", f"posture {candidate} is not in the library of {len(library)}")
 
 
-def _table_pivot(library, k, ranked, proportions, lengths, girdle_scale, pivotal) -> Pivot:
-    """Without re-ranking: the pivotal posture turned to the root direction, alone."""
+def _table_pivot(library, k, ranked, proportions, lengths, girdle_scale, pivotal, pitch: float = 0.0) -> Pivot:
+    """Without re-ranking: the pivotal posture turned to the root direction (and the pitch), alone."""
     joints = rebuild(library.joints[pivotal], library.unit_vectors[pivotal].astype(np.float64), lengths,
                      girdle_scale) @ view_rotation(view_angle(k)).T
-    return Pivot(k, ranked, proportions, lengths, girdle_scale, int(pivotal), joints)
+    return Pivot(k, ranked, proportions, lengths, girdle_scale, int(pivotal), camera_tilt.turned(joints, pitch),
+                 pitch=pitch)
 
 
-def _fitted_pivot(k, ranked, proportions, lengths, girdle_scale, fit: Fit, options: Options) -> Pivot:
+def _fitted_pivot(k, ranked, proportions, lengths, girdle_scale, fit: Fit, options: Options,
+                  pitch: float = 0.0) -> Pivot:
     scale = float(np.dot(fit.weights, fit.scale)) if options.rerank.scale == "fit" else None
     if scale is not None and not (np.isfinite(scale) and scale > 0):
         scale = None     # the fits see no size (a figure the postures cannot match): s from the torso
-    return Pivot(k, ranked, proportions, lengths, girdle_scale, int(fit.postures[0]), fit.joints[0], fit, scale)
+    return Pivot(k, ranked, proportions, lengths, girdle_scale, int(fit.postures[0]), fit.joints[0], fit, scale,
+                 pitch)
 
 
 def _choose(pivot: Pivot, candidate: int, fig, library, plane, options: Options) -> Pivot:
@@ -421,16 +468,16 @@ def _choose(pivot: Pivot, candidate: int, fig, library, plane, options: Options)
     (core.rerank.lead)."""
     if pivot.fit is None:
         return _table_pivot(library, pivot.root_direction, pivot.ranked, pivot.proportions, pivot.lengths,
-                            pivot.girdle_scale, candidate)
+                            pivot.girdle_scale, candidate, pivot.pitch)
     rows = np.flatnonzero(pivot.fit.postures == candidate)
     if rows.size:
         fit = lead(pivot.fit, int(rows[0]))
     else:
         own = rerank(library, np.array([candidate]), plane, fig.visible, pivot.root_direction, pivot.lengths,
-                     pivot.girdle_scale, options.rerank, fig.confidence)
+                     pivot.girdle_scale, options.rerank, fig.confidence, pivot.pitch)
         fit = lead(pivot.fit, len(pivot.fit.postures) - 1, own)
     return _fitted_pivot(pivot.root_direction, pivot.ranked, pivot.proportions, pivot.lengths, pivot.girdle_scale,
-                         fit, options)
+                         fit, options, pivot.pitch)
 
 
 def _result(fig, library, alpha, voting, pivot: Pivot, solve: Solve, phys: PhysicalResult, joints, floor,
@@ -444,7 +491,7 @@ def _result(fig, library, alpha, voting, pivot: Pivot, solve: Solve, phys: Physi
         pivotal_source=library.source(p), pivotal_frame=int(library.frame[p]), pivotal_joints3d=pivot.joints,
         candidates=[(i, table_score[i]) for i in pivot.ranked], depth_signs=phys.depth_signs, scale=phys.scale,
         pelvis_px=fig.points[J["pelvis"]].copy(), timings_ms=timings, floor=floor, flat=phys.flat,
-        solve=solve, changed=changed)
+        solve=solve, changed=changed, pitch_deg=solve.pitch_deg)
 
 
 def _joints_dict(joints):
@@ -467,6 +514,8 @@ def result_to_dict(result: Result, figure_name: str) -> dict:
     }
     if result.floor is not None:
         out["floor_height"] = float(result.floor)
+    if result.pitch_deg:
+        out["camera_pitch_deg"] = float(result.pitch_deg)
     return out
 
 

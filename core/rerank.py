@@ -66,11 +66,20 @@ def _moments(q, f, centre):
 def _fit(moments, thetas):
     """Relative residual and scale of each candidate's fit at turns thetas, (T, 1) for the same
     T turns of all n candidates or (T, n) for each its own: both (T, n), candidates innermost
-    (numpy is slow on short inner loops)."""
-    a_x, a_z, a_y, s_xx, s_xz, s_zz, s_yy, total = moments
+    (numpy is slow on short inner loops). Moments with a pitch (_basis_moments's) are seen by a
+    camera pitched by it: v = cos(p) y - sin(p) (x sin + z cos) for the turned candidate."""
+    a_x, a_z, a_y, s_xx, s_xz, s_zz, s_yy, total = moments[:8]
     c, s = np.cos(thetas).astype(a_x.dtype), np.sin(thetas).astype(a_x.dtype)
-    cross = np.maximum(a_x * c - a_z * s + a_y, 0)
-    norm = s_xx * (c * c) - 2 * s_xz * (c * s) + s_zz * (s * s) + s_yy
+    if len(moments) == 8:
+        cross = np.maximum(a_x * c - a_z * s + a_y, 0)
+        norm = s_xx * (c * c) - 2 * s_xz * (c * s) + s_zz * (s * s) + s_yy
+    else:
+        b_x, b_z, s_xy, s_yz, pitch = moments[8:]
+        cp, sp = np.cos(pitch), np.sin(pitch)
+        xx, xz, zz = s_xx * (c * c), s_xz * (c * s), s_zz * (s * s)
+        cross = np.maximum(a_x * c - a_z * s + cp * a_y - sp * (b_x * s + b_z * c), 0)
+        norm = xx - 2 * xz + zz + cp * cp * s_yy - 2 * cp * sp * (s_xy * s + s_yz * c) + \
+            sp * sp * (s_xx * (s * s) + 2 * s_xz * (s * c) + s_zz * (c * c))
     scale = cross / np.maximum(norm, 1e-12)
     return (total - scale * cross) / max(total, 1e-12), scale
 
@@ -96,11 +105,12 @@ def pair_confidence(confidence) -> np.ndarray:
     return np.minimum(confidence[a], confidence[b])
 
 
-def _basis_moments(library, cand, lengths, girdle_scale, points, visible, confidence=None):
+def _basis_moments(library, cand, lengths, girdle_scale, points, visible, confidence=None, pitch=0.0):
     """_moments of the segment and girdle vectors (no shift), straight from the gathered fit
     basis: each sum is a product with a 13-vector that holds the figure's vectors and lengths
     (0 for a pair not seen), so no per-candidate vectors are formed. float32, as the basis.
-    A pair's terms are weighed by its confidence c: sum c |s R q - f|^2."""
+    A pair's terms are weighed by its confidence c: sum c |s R q - f|^2. A camera pitched by
+    `pitch` radians needs four sums more, and the pitch, at the end (see _fit)."""
     seen = _seen(visible)
     a, b = np.array(FIT_PAIRS).T
     c = pair_confidence(confidence)
@@ -117,7 +127,12 @@ def _basis_moments(library, cand, lengths, girdle_scale, points, visible, confid
     square[:, 0, 0], square[:, 1, 1], square[:, 2, 2] = w2, w2, w2
     s_xx, s_yy, s_zz = square.reshape(-1, 3).T @ (g * g).reshape(n, -1).T
     s_xz = (g[..., 0] * g[..., 2]) @ w2
-    return a_x, a_z, a_y, s_xx, s_xz, s_zz, s_yy, float((c[:, None] * f ** 2).sum())
+    level = a_x, a_z, a_y, s_xx, s_xz, s_zz, s_yy, float((c[:, None] * f ** 2).sum())
+    if pitch == 0.0:
+        return level
+    v = (cw * f[:, 1]).astype(np.float32)
+    return level + (g[..., 0] @ v, g[..., 2] @ v, (g[..., 0] * g[..., 1]) @ w2, (g[..., 1] * g[..., 2]) @ w2,
+                    float(pitch))
 
 
 def _vectors(library, cand, lengths, girdle_scale, points, visible):
@@ -147,14 +162,15 @@ def _best(residual, cand, keep):
 
 def rerank(library, candidates: np.ndarray, points: np.ndarray, visible: np.ndarray, k: int,
            lengths: np.ndarray, girdle_scale: float, opts: RerankOptions = RerankOptions(),
-           confidence=None) -> Fit:
+           confidence=None, pitch: float = 0.0) -> Fit:
     """Fit every candidate to the figure's image-plane points (14, 2) and rank them by residual;
-    confidence (14,) weighs the joints' vectors (None: all 1)."""
+    confidence (14,) weighs the joints' vectors (None: all 1). pitch: the camera's, in radians
+    (core.pitch; fit_on="segments" only), which the fits are seen by and the joints turned to."""
     cand = np.asarray(candidates[: opts.pool])
     if opts.fit_on == "joints":
         moments = _moments(*_vectors(library, cand, lengths, girdle_scale, points, visible), True)
     else:
-        moments = _basis_moments(library, cand, lengths, girdle_scale, points, visible, confidence)
+        moments = _basis_moments(library, cand, lengths, girdle_scale, points, visible, confidence, pitch)
     half = np.radians(opts.turn_deg)
     thetas = view_angle(k) + np.linspace(-half, half, opts.turn_steps)
     residual, _ = _fit(moments, thetas[:, None])                 # (T, n)
@@ -183,6 +199,9 @@ def rerank(library, candidates: np.ndarray, points: np.ndarray, visible: np.ndar
                 np.full(len(order), girdle_scale))
     rot_c, rot_s = np.cos(t)[:, None], np.sin(t)[:, None]
     cam = np.stack([b[..., 0] * rot_c - b[..., 2] * rot_s, b[..., 1], b[..., 0] * rot_s + b[..., 2] * rot_c], -1)
+    if len(moments) > 8:
+        cp, sp = np.cos(pitch), np.sin(pitch)
+        cam = np.stack([cam[..., 0], cp * cam[..., 1] - sp * cam[..., 2], sp * cam[..., 1] + cp * cam[..., 2]], -1)
     return Fit(cand[order], t, sc_k, res_k, cam, _weights(res_k, opts.temperature))
 
 

@@ -109,6 +109,8 @@ class POSTURE_PG_result(bpy.types.PropertyGroup):
     proportions: IntProperty(name="Proportions", description="Library posture whose proportions fill unmeasured segments")
     references: CollectionProperty(type=POSTURE_PG_reference)
     pivotal: IntProperty(name="Pivotal Posture")
+    pitch_deg: FloatProperty(name="Camera Pitch", description="The reference camera's pitch the solve estimated "
+                             "(degrees, positive = looking down): a flip or a choice keeps it")
     forced: CollectionProperty(type=POSTURE_PG_depth_sign)      # the flips: forced depth signs
     library_size: IntProperty(name="Library Size", description="The library the postures are numbers of")
     library_label: StringProperty(name="Library")

@@ -130,6 +130,7 @@ def remember(context, plan: Plan, result, residuals, new_list: bool):
     last.armature = plan.armature
     last.rig_is_person = bool(plan.figure.segment_lengths)
     last.root_direction, last.proportions, last.pivotal = solve.root_direction, solve.proportions, solve.pivotal
+    last.pitch_deg = solve.pitch_deg
     last.references.clear()
     for posture in solve.references:
         last.references.add().posture = int(posture)
@@ -149,7 +150,8 @@ def remember(context, plan: Plan, result, residuals, new_list: bool):
     wm.library_count, wm.library_label = len(plan.library), plan.label
     last.core_ms = result.timings_ms["retrieve"] + result.timings_ms["reconstruct"]
     last.info = (f"posture {result.pivotal} ({result.pivotal_source} #{result.pivotal_frame}), "
-                 f"root direction {result.root_direction}, {last.core_ms:.1f} ms")
+                 f"root direction {result.root_direction}, camera pitch {result.pitch_deg:+.1f} deg, "
+                 f"{last.core_ms:.1f} ms")
 
 
 def residual_note(last) -> str:
@@ -174,7 +176,7 @@ def stored_solve(context, where: str) -> tuple[Solve, object]:
     if last.root_direction == 0 or ob is None or ob.name not in context.scene.objects:
         raise BadInput(where, "reconstruct first")
     return Solve(last.root_direction, last.proportions, tuple(r.posture for r in last.references), last.pivotal,
-                 {d.name: d.sign for d in last.forced}), ob
+                 {d.name: d.sign for d in last.forced}, last.pitch_deg), ob
 
 
 def run_again(context, where: str, flip=None, candidate=None):

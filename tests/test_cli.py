@@ -1,6 +1,7 @@
 """The command line of CONTRACT §6, run as a user runs it: exit statuses, messages, atomic output."""
 
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -10,6 +11,7 @@ import pytest
 
 from core.body import JOINTS, plane_to_pixels, view_angle, view_rotation
 from core.library import PostureLibrary
+from core.pitch import levelled
 from tests.bvh_text import CMU_HUMANOID, channel_count, make_bvh_text
 from tests.postures import random_postures
 
@@ -76,8 +78,10 @@ def test_reconstruct_to_stdout_and_feet_on_floor(tmp_path, library_file):
     code, out, err = run("reconstruct", good, "--library", library_file, "--feet-on-floor")
     assert code == 0, err
     result = json.loads(out)
-    ankles = [result["joints3d"][n][1] for n in ("left_ankle", "right_ankle")]
-    assert abs(ankles[0] - ankles[1]) < 1e-5
+    # the floor is level in the world: the ankles' heights along its up (the camera's pitch undone)
+    up = levelled(np.eye(3), math.radians(result.get("camera_pitch_deg", 0.0)))[:, 1]
+    ankles = [np.dot(result["joints3d"][n], up) for n in ("left_ankle", "right_ankle")]
+    assert abs(ankles[0] - ankles[1]) < 1e-5 and ankles[0] == pytest.approx(result["floor_height"], abs=1e-6)
 
 
 @pytest.mark.parametrize("case", ["truncated json", "no torso", "missing figure", "corrupt library",

@@ -111,7 +111,10 @@ def mutated_figure(draw):
         elif field == "camera":
             focal = st.one_of(st.floats(0.1, 1e5), st.sampled_from([5e-324, 1, 10, 300, 1e308]), json_leaf)
             pp = st.one_of(st.tuples(pixel, pixel).map(list), st.just([0.0, 0.0]), json_value)
+            pitch = st.one_of(st.floats(-90, 90), st.sampled_from([1e308, -1e-300, 80.0, -80.0]), json_leaf)
             fig["camera"] = draw(st.one_of(st.fixed_dictionaries({"focal_px": focal, "principal_point": pp}),
+                                           st.fixed_dictionaries({"focal_px": focal, "principal_point": pp,
+                                                                  "pitch_deg": pitch}),
                                            json_value))
         elif field == "segment_lengths":
             length = st.one_of(st.floats(1e-3, 10), st.sampled_from([1e20, 1e-300, 0, -1]), json_leaf)
@@ -164,6 +167,8 @@ def plausible_figure(draw):
         extent = float(np.ptp(pts, axis=0).max())
         fig["camera"] = {"focal_px": draw(st.floats(0.25, 50)) * max(extent, width, height),
                          "principal_point": [draw(st.floats(0, width)), draw(st.floats(0, height))]}
+        if draw(st.booleans()):
+            fig["camera"]["pitch_deg"] = draw(st.floats(-80, 80))
     if draw(st.booleans()):
         fig["segment_lengths"] = {n: draw(st.floats(0.1, 0.6)) * 10 ** draw(st.integers(-3, 6))
                                   for n in draw(st.lists(st.sampled_from(["torso", "upper_arm", "lower_leg",

@@ -157,7 +157,8 @@ def test_a_tiny_scale_is_written_exactly(tmp_path, library):
         status, out, err = run_main(["reconstruct", path, "--library", library])
         assert status == 0, err
         joints.append(np.array(list(_strict(out)["joints3d"].values())))
-    assert np.allclose(joints[1], joints[0] * 1e-6, rtol=1e-6, atol=1e-15)
+    # to 1e-7 of the person's size: the re-ranking's float32 fits agree across units to about 1e-8
+    assert np.allclose(joints[1], joints[0] * 1e-6, rtol=1e-6, atol=1e-7 * 1e-6)
 
 
 @pytest.mark.parametrize("case", ["npy renamed", "bins a string", "format_version an array", "frame floats",

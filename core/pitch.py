@@ -1,0 +1,110 @@
+"""The camera's pitch (beyond the paper): a photo taken from above or below.
+
+The posture tables and the re-ranking see the library's postures through level
+cameras (Sec. 3.1's eight horizontal views). A camera pitched down by p sees the
+level camera's frame turned about its own x axis: the person's up leans toward
+the camera by p, so a standing person's legs and torso, which a level camera sees
+flat, lean in depth by sin(p) of their length. References left level would vote
+those segments' depth signs against the truth (core.physical). So the references
+are turned by the pitch: the figure's camera.pitch_deg where given, else the
+pitch under which the physical constraint's depths are most probable: the MAP
+depths' energy (core.physical, -log of their probability) plus a prior over
+photographers' tilts, minimised over a grid of pitches and refined by a parabola.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class PitchOptions:
+    given_deg: float | None = None    # known for every figure (a shot's, core.sequence): not estimated
+    prior_deg: float = 0.0            # the prior's mean: most photos are taken about level ...
+    prior_sd_deg: float = 8.0         # ... give or take this (a Gaussian, in degrees)
+    lowest_deg: float = -15.0         # the grid of pitches tried (positive = looking down)
+    highest_deg: float = 25.0
+    step_deg: float = 5.0
+    evidence: float = 1.0             # weight of the references' 2D evidence against the prior
+    temperature: float = 0.5          # as core.rerank's weights
+    turn_deg: float = 12.0            # each reference may turn this much further about the vertical
+    turn_steps: int = 9
+
+
+def rotation(pitch: float) -> np.ndarray:
+    """(3, 3): the level camera frame to that of a camera pitched down by `pitch` radians about its
+    x axis (CONTRACT §2's frame: y up, z toward the camera; up leans toward a camera looking down)."""
+    c, s = np.cos(pitch), np.sin(pitch)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def turned(joints: np.ndarray, pitch: float) -> np.ndarray:
+    """Postures (..., 14, 3) in a level camera's frame, as the pitched camera sees them."""
+    return joints if pitch == 0.0 else joints @ rotation(pitch).T
+
+
+def levelled(joints: np.ndarray, pitch: float) -> np.ndarray:
+    """turned's inverse: postures seen by the pitched camera, in the level camera's frame."""
+    return joints if pitch == 0.0 else joints @ rotation(pitch)
+
+
+def most_probable(energy: np.ndarray, opts: PitchOptions = PitchOptions()) -> float:
+    """The pitch in radians minimising energy (one per pitch of grid(opts), -log of the evidence)
+    plus the prior's -log: the best grid point, refined by a parabola through it and its neighbours."""
+    grid = grid_deg(opts)
+    total = opts.evidence * np.asarray(energy, dtype=np.float64) + \
+        (grid - opts.prior_deg) ** 2 / (2 * opts.prior_sd_deg ** 2)
+    total = np.where(np.isfinite(total), total, np.inf)
+    if not np.isfinite(total).any():
+        return float(np.radians(opts.prior_deg))
+    i = int(np.argmin(total))
+    best = grid[i]
+    if 0 < i < len(grid) - 1 and np.isfinite(total[i - 1]) and np.isfinite(total[i + 1]):
+        curve = total[i - 1] - 2 * total[i] + total[i + 1]
+        if curve > 0:
+            best += 0.5 * (total[i - 1] - total[i + 1]) / curve * opts.step_deg
+    return float(np.radians(best))
+
+
+def grid_deg(opts: PitchOptions) -> np.ndarray:
+    return np.arange(opts.lowest_deg, opts.highest_deg + 0.5 * opts.step_deg, opts.step_deg)
+
+
+def reference_energy(vectors: np.ndarray, weights: np.ndarray, figure: np.ndarray, weight: np.ndarray,
+                     opts: PitchOptions = PitchOptions()) -> np.ndarray:
+    """-log of the references' 2D evidence for each pitch of grid(opts): each reference (its vectors
+    (K, V, 3) in the level camera frame, turned a little further where that fits better) projected
+    at each pitch, its residual weighed as core.rerank weighs the fits (a temperature times the best
+    residual), summed over the references with their weights (K,)."""
+    half = np.radians(opts.turn_deg)
+    turn = np.linspace(-half, half, opts.turn_steps)
+    best = fits(vectors, figure, weight, turn, np.radians(grid_deg(opts)))[0].min(1)     # (K, P)
+    r0 = max(float(best.min()), 1e-9)       # relative residuals: a floor in no unit
+    like = np.exp(-(best - r0) / (opts.temperature * r0)).T @ weights
+    return -np.log(np.maximum(like, 1e-300))
+
+
+def _turns(turn: np.ndarray, pitch: np.ndarray) -> np.ndarray:
+    """(T, P, 3, 3): a further turn about the level camera's vertical axis, then the pitch."""
+    c, s = np.cos(turn), np.sin(turn)
+    yaw = np.zeros((len(turn), 3, 3))
+    yaw[:, 0, 0], yaw[:, 0, 2], yaw[:, 1, 1], yaw[:, 2, 0], yaw[:, 2, 2] = c, -s, 1.0, s, c
+    tilt = np.array([rotation(p) for p in pitch])
+    return tilt[None] @ yaw[:, None]
+
+
+def fits(vectors: np.ndarray, figure: np.ndarray, weight: np.ndarray, turn: np.ndarray, pitch: np.ndarray):
+    """Each reference's vectors (K, V, 3), level camera frame, turned further by each of `turn` and
+    pitched by each of `pitch` (radians), projected at its best scale (least squares, as
+    core.rerank's fits) against the figure's vectors (V, 2) weighed by `weight` (V,): the relative
+    residuals and the scales, both (K, T, P)."""
+    seen = vectors @ np.swapaxes(_turns(turn, pitch), -1, -2)[:, :, None]     # (T, P, K, V, 3)
+    q = seen[..., :2]
+    cross = np.einsum("tpkvi,vi,v->tpk", q, figure, weight)
+    norm = np.einsum("tpkvi,tpkvi,v->tpk", q, q, weight)
+    total = float(np.einsum("vi,vi,v->", figure, figure, weight))
+    scale = np.maximum(cross, 0) / np.where(norm > 0, norm, 1.0)       # any unit: no absolute floor
+    residual = (total - scale * cross) / (total if total > 0 else 1.0)
+    return np.moveaxis(residual, 2, 0), np.moveaxis(scale, 2, 0)

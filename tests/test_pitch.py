@@ -130,3 +130,23 @@ def test_a_pitch_round_trips_through_the_figure_format():
     fig = parse_figure(data, "f.json")
     assert fig.camera["pitch_deg"] == -4.5
     assert parse_figure(figure_to_dict(fig), "again.json").camera == fig.camera
+
+
+def test_the_re_ranking_fits_a_pitched_camera_exactly():
+    """A library posture seen by a camera pitched down 20 degrees, no noise: the re-ranking at that
+    pitch fits it exactly and gives its camera-frame joints; at a level camera it cannot."""
+    from core.reconstruct import figure_angles, segment_lengths_for
+    from core.rerank import rerank
+    posture, theta, pitch = 17, 0.3, math.radians(20.0)
+    level = LIBRARY.joints[posture].astype(float) @ view_rotation(theta).T
+    truth = turned(level - level[J["pelvis"]], pitch)
+    fig = Figure("f", plane_to_pixels(truth[:, :2] * 300.0) + [480.0, 520.0], root_direction=1,
+                 segment_lengths={n: float(l) for n, l in zip(SEGMENT_NAMES, LIBRARY.segment_lengths[posture])})
+    plane, _, _ = figure_angles(fig)
+    lengths, girdle, _ = segment_lengths_for(fig, LIBRARY.segment_lengths[posture])
+    k = int(round(theta / (math.pi / 4))) % 8 + 1
+    seen = rerank(LIBRARY, np.array([posture, 3, 5]), plane, fig.visible, k, lengths, girdle, pitch=pitch)
+    flat = rerank(LIBRARY, np.array([posture, 3, 5]), plane, fig.visible, k, lengths, girdle)
+    assert seen.postures[0] == posture and seen.residual[0] < 1e-6 < flat.residual.min()
+    assert seen.theta[0] == pytest.approx(theta, abs=1e-3) and seen.scale[0] == pytest.approx(300.0, rel=1e-4)
+    assert np.allclose(seen.joints[0], truth, atol=2e-3)

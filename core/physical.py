@@ -22,7 +22,9 @@ Cases Eq. (4) leaves open, handled here:
 Shoulders and hips hang off the torso by offsets that are not segments of the
 figure. girdle="figure" takes their image offsets from the figure and their
 depth from the pivotal posture's offset length (the same construction as a
-segment); girdle="pivotal" copies the pivotal posture's offsets.
+segment; with the MAP depths, the offset's length is the figure's image extent
+and the references' depth, so a person whose girdle differs from the library's
+is not laid flat); girdle="pivotal" copies the pivotal posture's offsets.
 """
 
 from __future__ import annotations
@@ -230,8 +232,13 @@ def reconstruct_physical(points: np.ndarray, visible: np.ndarray, lengths: np.nd
     seen = [i for i, (_, g) in enumerate(girdle) if opts.girdle == "figure" and visible[g]]
     d_girdle = [points[girdle[i][1]] - points[girdle[i][0]] for i in seen]
     if opts.depth == "map":          # the torso and the girdle offsets have no limits: one stage
+        # A girdle offset's length is the person's, not the library's (rigs and people differ most
+        # there: hips hung lower or wider, shoulders above or below the neck): the figure shows its
+        # extent in the image, the references its depth.
+        own = [np.hypot(np.hypot(*d) / s, np.dot(weights, references[:, g, 2] - references[:, a, 2]))
+               for d, (a, g) in zip(d_girdle, (girdle[i] for i in seen))]
         vecs = map_depths([segment(0)] + [("girdle", *girdle[i]) for i in seen], [d_torso] + d_girdle,
-                          [lengths[0]] + [np.linalg.norm(offsets[i]) for i in seen],
+                          [lengths[0]] + own,
                           [opts.depth_signs.get("torso")] + [None] * len(seen))
         place(0, vecs[0])
         for i, vec in zip(seen, vecs[1:]):

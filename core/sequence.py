@@ -29,6 +29,10 @@ Sequence mode solves the shot in three passes over its frames:
    (reconstructed segments look flat far more often than they are). A segment whose sign the
    path changes keeps its lean, mirrored in depth, as core.physical forces a sign (with_signs).
 
+A frame is solved by reconstruct()'s own steps (_frame, the same result), which keep what the
+later passes reuse rather than compute again: its shortlist (pass 2 of a frame of pass 1, at the
+same root direction: the lengths do not change it) and its references (the sign path's).
+
 Then the postures become rotations of one skeleton (core.skeleton: the shot's lengths, one shape
 of the girdles), smoothed over neighbouring frames by a Gaussian of SequenceOptions.smoothing
 frames (rotations and directions, never positions, so bone lengths stay), and feet go on the
@@ -39,6 +43,7 @@ Parameters were chosen on the DEV split's clips (benchmarks/splits.py) with the 
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -50,8 +55,8 @@ from .errors import BadInput
 from .figure import Figure
 from .limits import segment_within_limits
 from .proportions import GROUP_OF, standing_height
-from .reconstruct import Options, Result, figure_angles, reconstruct, segment_lengths_for
-from .rerank import rerank
+from .reconstruct import (Options, Result, Solve, _check, _result, _Solved, figure_angles, pivotal_posture, reconstruct,
+                          retrieve_candidates, seen_with_confidence)
 from .retrieval import retrieve
 from .skeleton import Skeleton, bone_lengths, smooth
 
@@ -77,16 +82,55 @@ def _failure(exc: Exception) -> str:
 
 
 def _solve_one(solve, *args, **kwargs):
-    """A frame's Result, or the str saying why it has none (a bad figure, or our failure)."""
+    """A frame's solve(...) (a Result, or a _Frame), or the str saying why it has none (a bad figure,
+    or our failure)."""
     try:
-        result = solve(*args, **kwargs)
+        out = solve(*args, **kwargs)
     except BadInput as exc:
         return exc.problem
     except Exception as exc:    # a bug of ours: that frame's failure, the shot goes on
         return _failure(exc)
+    result = out.result if isinstance(out, _Frame) else out
     if not (np.isfinite(result.joints3d).all() and np.isfinite(result.scale)):
         return f"{INTERNAL}: the reconstruction is not finite"
-    return result
+    return out
+
+
+@dataclass
+class _Frame:
+    """A frame solved in sequence mode, with what the later passes reuse of its solve."""
+    result: Result
+    root_direction: int
+    pool: np.ndarray            # the candidates re-ranked (the tables' shortlist at that root direction)
+    references: np.ndarray      # (K, 14, 3) the postures its depths were weighed with
+    weights: np.ndarray         # (K,)
+
+
+def _frame(fig: Figure, library, pool=None, *, top_k: int, feet_on_floor, options: Options) -> _Frame:
+    """reconstruct()'s steps (core.reconstruct) for one frame, keeping the references for the sign
+    track; pool: the candidates to re-rank at the figure's root direction (None: the tables' shortlist)."""
+    _check(library, None, None)
+    fig = seen_with_confidence(fig)
+    t0 = time.perf_counter()
+    plane, alpha, voting = figure_angles(fig)
+    if pool is None:
+        k, pool = retrieve_candidates(fig, library, alpha, voting, top_k, options)
+    else:
+        k = fig.root_direction
+    t_tables = time.perf_counter()
+    pivot = pivotal_posture(fig, library, plane, k, pool, top_k, options)
+    solve = Solve(k, pivot.proportions, () if pivot.fit is None else tuple(pivot.fit.postures.tolist()),
+                  pivot.pivotal, {})
+    t1 = time.perf_counter()
+    solved = _Solved(fig, plane, pivot, fig.feet_on_floor if feet_on_floor is None else feet_on_floor, options)
+    joints, floor = solved.final({})
+    t2 = time.perf_counter()
+    result = _result(fig, library, alpha, voting, pivot, solve, solved.physical({}), joints, floor, [],
+                     {"retrieve": (t1 - t0) * 1e3, "reconstruct": (t2 - t1) * 1e3,
+                      "tables": (t_tables - t0) * 1e3}, options)
+    if pivot.fit is None:
+        return _Frame(result, k, pool, pivot.joints[None], np.ones(1))
+    return _Frame(result, k, pool, pivot.fit.joints, pivot.fit.weights)
 
 
 def solve_shot(figures, library, *, top_k: int = 10, feet_on_floor: bool | None = None,
@@ -106,16 +150,16 @@ def solve_shot(figures, library, *, top_k: int = 10, feet_on_floor: bool | None 
     sample = valid[::every]
     rest = sorted(set(valid) - set(sample))
     total = len(sample) + 2 * len(valid)
-    first = []
+    first, solved = [], {}
     for step, i in enumerate(sample + rest):
         if step >= len(sample) and first:
             break
-        result = _solve_one(reconstruct, figures[i], library, top_k=top_k, feet_on_floor=feet_on_floor,
-                            options=options)
-        if isinstance(result, Result):
-            first.append((figures[i], result))
+        solved[i] = _solve_one(_frame, figures[i], library, top_k=top_k, feet_on_floor=feet_on_floor,
+                               options=options)
+        if isinstance(solved[i], _Frame):
+            first.append((figures[i], solved[i].result))
         else:
-            outcomes[i] = result               # bad markers stay bad
+            outcomes[i] = solved[i]            # bad markers stay bad
         yield min(step + 1, len(sample)), total
     if not first:
         return outcomes
@@ -126,13 +170,17 @@ def solve_shot(figures, library, *, top_k: int = 10, feet_on_floor: bool | None 
     named = dict(zip(SEGMENT_NAMES, map(float, lengths)))
     shot = {i: replace(figures[i], segment_lengths=named, root_direction=views[i]) for i in good}
     for step, i in enumerate(good):                                     # pass 2
-        outcomes[i] = _solve_one(reconstruct, shot[i], library, top_k=top_k, feet_on_floor=feet_on_floor,
-                                 options=options)
+        # a frame of pass 1 at the same root direction keeps its shortlist (the lengths do not change it)
+        before = solved.get(i)
+        pool = before.pool if isinstance(before, _Frame) and before.root_direction == views[i] else None
+        solved[i] = _solve_one(_frame, shot[i], library, pool, top_k=top_k, feet_on_floor=feet_on_floor,
+                               options=options)
+        outcomes[i] = solved[i].result if isinstance(solved[i], _Frame) else solved[i]
         yield len(sample) + step + 1, total
     good = [i for i in good if isinstance(outcomes[i], Result)]
     if not good:
         return outcomes
-    signs = depth_sign_track([shot[i] for i in good], [outcomes[i] for i in good], library, options, sequence)
+    signs = depth_sign_track([solved[i] for i in good], options, sequence)
     for step, (i, forced) in enumerate(zip(good, signs)):              # pass 3
         outcomes[i] = with_signs(outcomes[i], forced)
         yield len(sample) + len(valid) + step + 1, total
@@ -232,23 +280,10 @@ def root_direction_track(figures: list, rows: list, library, options: Options, s
 
 # ---------------------------------------------------------------- depth signs
 
-def _references(fig: Figure, result: Result, library, options: Options):
-    """The references the frame's depths were weighed with: (K, 14, 3) postures, (K,) weights."""
-    if options.rerank is None or not result.solve.references:
-        return result.pivotal_joints3d[None], np.ones(1)
-    plane, _, _ = figure_angles(fig)
-    lengths, girdle_scale, _ = segment_lengths_for(fig, library.segment_lengths[result.solve.proportions],
-                                                   options.proportions)
-    refs = np.array(result.solve.references)
-    fit = rerank(library, refs, plane, fig.visible, result.root_direction, lengths, girdle_scale,
-                 replace(options.rerank, keep=len(refs)))
-    return fit.joints, fit.weights
-
-
-def depth_sign_track(figures: list, results: list, library, options: Options,
-                     sequence: SequenceOptions) -> list:
+def depth_sign_track(frames: list, options: Options, sequence: SequenceOptions) -> list:
     """Each frame's depth signs {segment: +1 or -1}, a best path per segment over the frames
-    (see the module's docstring). figures and results: the frames with a posture, in order."""
+    (see the module's docstring). frames: the _Frames with a posture, in order."""
+    results = [f.result for f in frames]
     joints = np.array([r.joints3d for r in results])                              # (F, 14, 3)
     vec = joints[:, SEGMENT_CHILD] - joints[:, SEGMENT_PARENT]                    # (F, 9, 3)
     length = np.linalg.norm(vec, axis=-1)
@@ -256,8 +291,8 @@ def depth_sign_track(figures: list, results: list, library, options: Options,
     share = depth / np.where(length > 0, length, 1.0)
     spread = options.physical.reference_spread * length                           # as core.physical's
     unary = np.zeros((len(results), len(SEGMENT_NAMES), 2))                       # signs (+1, -1)
-    for t, (fig, result) in enumerate(zip(figures, results)):
-        refs, weights = _references(fig, result, library, options)
+    for t, frame in enumerate(frames):
+        refs, weights = frame.references, frame.weights
         z_ref = refs[:, SEGMENT_CHILD, 2] - refs[:, SEGMENT_PARENT, 2]             # (K, 9)
         for s, sign in enumerate((1.0, -1.0)):
             fit = np.exp(-(sign * depth[t] - z_ref) ** 2 / (2 * spread[t] ** 2)) * weights[:, None]

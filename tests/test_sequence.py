@@ -86,6 +86,25 @@ def test_per_frame_mode_is_reconstruct():
         assert outcome.depth_signs == alone.depth_signs and outcome.pivotal == alone.pivotal
 
 
+@pytest.mark.parametrize("feet", [False, True])
+def test_a_frame_of_sequence_mode_is_solved_as_reconstruct_solves_it(feet):
+    """Sequence mode runs reconstruct()'s steps itself (to keep each frame's references and
+    shortlist): the same result, given its own shortlist again too."""
+    from core.reconstruct import Options
+    from core.sequence import _frame
+    for fig in shot_figures(shot_truth(frames=3)):
+        alone = reconstruct(fig, LIBRARY, feet_on_floor=feet)
+        fresh = _frame(fig, LIBRARY, top_k=10, feet_on_floor=feet, options=Options())
+        again = _frame(fig, LIBRARY, fresh.pool, top_k=10, feet_on_floor=feet, options=Options())
+        for frame in (fresh, again):
+            got = frame.result
+            np.testing.assert_array_equal(got.joints3d, alone.joints3d)
+            assert (got.scale, got.floor, got.depth_signs, got.candidates, got.solve) == \
+                (alone.scale, alone.floor, alone.depth_signs, alone.candidates, alone.solve)
+            np.testing.assert_array_equal(frame.references[0], alone.pivotal_joints3d)
+            assert len(frame.references) == len(frame.weights) == len(alone.solve.references)
+
+
 def test_a_skipped_frame_and_an_unreadable_file_each_have_their_reason():
     figs = shot_figures(shot_truth(frames=8))
     figs[2] = Figure("skipped", np.full((14, 2), np.nan), skip=True, frame=2)

@@ -55,10 +55,10 @@ from .errors import BadInput
 from .figure import Figure
 from .limits import segment_within_limits
 from .proportions import GROUP_OF, standing_height
-from .reconstruct import (Options, Result, Solve, _check, _result, _Solved, figure_angles, pivotal_posture, reconstruct,
+from .reconstruct import (Options, Pivot, Result, Solve, _check, _result, _Solved, figure_angles, pivotal_posture, reconstruct,
                           retrieve_candidates, seen_with_confidence)
 from .retrieval import retrieve
-from .skeleton import Skeleton, bone_lengths, smooth
+from .skeleton import Skeleton, smooth
 
 SKIPPED = "skipped: the frame has no markers"
 INTERNAL = "internal error"
@@ -75,6 +75,7 @@ class SequenceOptions:
     sign_change: float = 1.0        # ... plus this for any change (a flat frame does not make it free)
     sign_limits: float = 3.0        # cost of a depth sign that breaks the segment's joint limit
     view_switch: float = 3.0        # "auto" root direction: cost of a change, per 45 degrees (table score units)
+    pool_reach: int = 0             # a frame re-ranks the shortlist of a frame this near (same view), if any
 
 
 def _failure(exc: Exception) -> str:
@@ -82,33 +83,46 @@ def _failure(exc: Exception) -> str:
 
 
 def _solve_one(solve, *args, **kwargs):
-    """A frame's solve(...) (a Result, or a _Frame), or the str saying why it has none (a bad figure,
-    or our failure)."""
+    """A frame's solve(...), or the str saying why it has none (a bad figure, or our failure)."""
     try:
-        out = solve(*args, **kwargs)
+        return solve(*args, **kwargs)
     except BadInput as exc:
         return exc.problem
     except Exception as exc:    # a bug of ours: that frame's failure, the shot goes on
         return _failure(exc)
-    result = out.result if isinstance(out, _Frame) else out
+
+
+def _finite(result: Result):
     if not (np.isfinite(result.joints3d).all() and np.isfinite(result.scale)):
         return f"{INTERNAL}: the reconstruction is not finite"
-    return out
+    return result
+
+
+@dataclass
+class _Pivotal:
+    """A frame up to its pivotal step, as reconstruct() solves it (core.reconstruct)."""
+    fig: Figure                 # with its joints of confidence 0 hidden
+    plane: np.ndarray
+    alpha: np.ndarray
+    voting: np.ndarray
+    root_direction: int
+    pool: np.ndarray            # the candidates re-ranked (the tables' shortlist at that root direction)
+    pivot: Pivot
+    clock: tuple                # its start and the tables' end (perf_counter)
 
 
 @dataclass
 class _Frame:
-    """A frame solved in sequence mode, with what the later passes reuse of its solve."""
+    """A frame solved in sequence mode, with what the later frames and passes reuse of its solve."""
     result: Result
-    root_direction: int
-    pool: np.ndarray            # the candidates re-ranked (the tables' shortlist at that root direction)
+    pool: np.ndarray            # as _Pivotal's
     references: np.ndarray      # (K, 14, 3) the postures its depths were weighed with
     weights: np.ndarray         # (K,)
 
 
-def _frame(fig: Figure, library, pool=None, *, top_k: int, feet_on_floor, options: Options) -> _Frame:
-    """reconstruct()'s steps (core.reconstruct) for one frame, keeping the references for the sign
-    track; pool: the candidates to re-rank at the figure's root direction (None: the tables' shortlist)."""
+def _pivotal(fig: Figure, library, pool=None, *, top_k: int, options: Options) -> _Pivotal:
+    """reconstruct()'s steps to the pivotal posture; pool: the candidates to re-rank at the
+    figure's root direction (None: the tables' shortlist)."""
     _check(library, None, None)
     fig = seen_with_confidence(fig)
     t0 = time.perf_counter()
@@ -118,19 +132,46 @@ def _frame(fig: Figure, library, pool=None, *, top_k: int, feet_on_floor, option
     else:
         k = fig.root_direction
     t_tables = time.perf_counter()
-    pivot = pivotal_posture(fig, library, plane, k, pool, top_k, options)
-    solve = Solve(k, pivot.proportions, () if pivot.fit is None else tuple(pivot.fit.postures.tolist()),
-                  pivot.pivotal, {})
+    return _Pivotal(fig, plane, alpha, voting, k, pool, pivotal_posture(fig, library, plane, k, pool, top_k, options),
+                    (t0, t_tables))
+
+
+def _solved(first: _Pivotal, library, *, feet_on_floor, options: Options) -> _Frame:
+    """reconstruct()'s steps after the pivotal one."""
+    fig, pivot, (t0, t_tables) = first.fig, first.pivot, first.clock
+    solve = Solve(first.root_direction, pivot.proportions,
+                  () if pivot.fit is None else tuple(pivot.fit.postures.tolist()), pivot.pivotal, {})
     t1 = time.perf_counter()
-    solved = _Solved(fig, plane, pivot, fig.feet_on_floor if feet_on_floor is None else feet_on_floor, options)
+    solved = _Solved(fig, first.plane, pivot, fig.feet_on_floor if feet_on_floor is None else feet_on_floor,
+                     options)
     joints, floor = solved.final({})
     t2 = time.perf_counter()
-    result = _result(fig, library, alpha, voting, pivot, solve, solved.physical({}), joints, floor, [],
-                     {"retrieve": (t1 - t0) * 1e3, "reconstruct": (t2 - t1) * 1e3,
-                      "tables": (t_tables - t0) * 1e3}, options)
-    if pivot.fit is None:
-        return _Frame(result, k, pool, pivot.joints[None], np.ones(1))
-    return _Frame(result, k, pool, pivot.fit.joints, pivot.fit.weights)
+    result = _finite(_result(fig, library, first.alpha, first.voting, pivot, solve, solved.physical({}), joints,
+                             floor, [], {"retrieve": (t1 - t0) * 1e3, "reconstruct": (t2 - t1) * 1e3,
+                                         "tables": (t_tables - t0) * 1e3}, options))
+    if isinstance(result, str) or pivot.fit is None:
+        return result if isinstance(result, str) else _Frame(result, first.pool, pivot.joints[None], np.ones(1))
+    return _Frame(result, first.pool, pivot.fit.joints, pivot.fit.weights)
+
+
+def _frame(fig: Figure, library, pool=None, *, top_k: int, feet_on_floor, options: Options):
+    """A frame as reconstruct() solves it (pool: as _pivotal's), a _Frame, or the str saying why it
+    has none."""
+    first = _solve_one(_pivotal, fig, library, pool, top_k=top_k, options=options)
+    if isinstance(first, str):
+        return first
+    return _solve_one(_solved, first, library, feet_on_floor=feet_on_floor, options=options)
+
+
+def _sized(fig: Figure, library, *, top_k: int, feet_on_floor, options: Options):
+    """Pass 1's frame: (its pivotal step, which estimates the person's lengths, and its scale s), or the
+    str saying why it has none. s is the fits' (undoing the perspective refits it, within about a
+    percent), or where they see no size the whole solve's."""
+    first = _solve_one(_pivotal, fig, library, top_k=top_k, options=options)
+    if isinstance(first, str) or first.pivot.scale is not None:
+        return first if isinstance(first, str) else (first, first.pivot.scale)
+    whole = _solve_one(_solved, first, library, feet_on_floor=feet_on_floor, options=options)
+    return whole if isinstance(whole, str) else (first, whole.result.scale)
 
 
 def solve_shot(figures, library, *, top_k: int = 10, feet_on_floor: bool | None = None,
@@ -142,6 +183,8 @@ def solve_shot(figures, library, *, top_k: int = 10, feet_on_floor: bool | None 
         for step, i in enumerate(valid):
             outcomes[i] = _solve_one(reconstruct, figures[i], library, top_k=top_k, feet_on_floor=feet_on_floor,
                                      options=options)
+            if isinstance(outcomes[i], Result):
+                outcomes[i] = _finite(outcomes[i])
             yield step + 1, len(valid)
         return outcomes
     # pass 1 on frames spread over the shot (the person's lengths need no more); should they all
@@ -150,31 +193,34 @@ def solve_shot(figures, library, *, top_k: int = 10, feet_on_floor: bool | None 
     sample = valid[::every]
     rest = sorted(set(valid) - set(sample))
     total = len(sample) + 2 * len(valid)
-    first, solved = [], {}
+    first = {}
     for step, i in enumerate(sample + rest):
         if step >= len(sample) and first:
             break
-        solved[i] = _solve_one(_frame, figures[i], library, top_k=top_k, feet_on_floor=feet_on_floor,
-                               options=options)
-        if isinstance(solved[i], _Frame):
-            first.append((figures[i], solved[i].result))
+        sized = _sized(figures[i], library, top_k=top_k, feet_on_floor=feet_on_floor, options=options)
+        if isinstance(sized, str):
+            outcomes[i] = sized                # bad markers stay bad
         else:
-            outcomes[i] = solved[i]            # bad markers stay bad
+            first[i] = sized
         yield min(step + 1, len(sample)), total
     if not first:
         return outcomes
     good = [i for i in valid if outcomes[i] is None]
 
-    lengths = shot_lengths(*zip(*first), sequence.length_percentile)
+    lengths = shot_lengths([figures[i] for i in first], np.array([p.pivot.lengths for p, _ in first.values()]),
+                           np.array([s for _, s in first.values()]), sequence.length_percentile)
     views = root_direction_track(figures, good, library, options, sequence.view_switch)
     named = dict(zip(SEGMENT_NAMES, map(float, lengths)))
     shot = {i: replace(figures[i], segment_lengths=named, root_direction=views[i]) for i in good}
+    # the frames whose own shortlist is known (the lengths do not change it), by their root direction
+    shortlists = {(i, p.root_direction): p.pool for i, (p, _) in first.items()}
+    solved = {}
     for step, i in enumerate(good):                                     # pass 2
-        # a frame of pass 1 at the same root direction keeps its shortlist (the lengths do not change it)
-        before = solved.get(i)
-        pool = before.pool if isinstance(before, _Frame) and before.root_direction == views[i] else None
-        solved[i] = _solve_one(_frame, shot[i], library, pool, top_k=top_k, feet_on_floor=feet_on_floor,
-                               options=options)
+        near = [j for j in range(i - sequence.pool_reach, i + sequence.pool_reach + 1) if (j, views[i]) in shortlists]
+        pool = shortlists[min(near, key=lambda j: abs(j - i)), views[i]] if near else None
+        solved[i] = _frame(shot[i], library, pool, top_k=top_k, feet_on_floor=feet_on_floor, options=options)
+        if isinstance(solved[i], _Frame) and pool is None:
+            shortlists[i, views[i]] = solved[i].pool
         outcomes[i] = solved[i].result if isinstance(solved[i], _Frame) else solved[i]
         yield len(sample) + step + 1, total
     good = [i for i in good if isinstance(outcomes[i], Result)]
@@ -206,23 +252,23 @@ def reconstruct_sequence(figures: list[Figure | str], library, *, progress=None,
 
 # ---------------------------------------------------------------- the shot's person and views
 
-def shot_lengths(figures: list, results: list, percentile: float = 90.0) -> np.ndarray:
-    """One set of segment lengths (9,) for the person of a shot, from its frames' reconstructions.
+def shot_lengths(figures: list, own: np.ndarray, scales: np.ndarray, percentile: float = 90.0) -> np.ndarray:
+    """One set of segment lengths (9,) for the person of a shot, from its frames' own estimates
+    (F, 9) (core.proportions) at their scales s (F,).
 
-    A frame's lengths are its own estimate (core.proportions); their size varies with the frame's
-    scale, so each segment's share of the standing height is taken (the median over the frames,
-    both sides of a mirror pair together) at the median height. A segment seen at its full length
+    A frame's lengths vary in size with the frame's scale, so each segment's share of the standing
+    height is taken (the median over the frames, both sides of a mirror pair together) at the
+    median height. A segment seen at its full length
     in some frames shows it there: a high percentile (not the maximum, which the labelling noise
     biases) of its image length over the frame's scale bounds its length from below. Lengths the
     figures give are kept.
     """
-    own = np.array([bone_lengths(r.joints3d) for r in results])                  # (F, 9)
     height = np.array([standing_height(l) for l in own])                         # (F,)
     size = float(np.median(height))
     share = own / height[:, None]
     points = np.array([pixels_to_plane(f.points) for f in figures])
     d = points[:, SEGMENT_CHILD] - points[:, SEGMENT_PARENT]
-    image = np.hypot(d[..., 0], d[..., 1]) / np.array([r.scale for r in results])[:, None] * (size / height)[:, None]
+    image = np.hypot(d[..., 0], d[..., 1]) / scales[:, None] * (size / height)[:, None]
     out = np.empty(len(SEGMENT_NAMES))
     for g in np.unique(GROUP_OF):
         members = GROUP_OF == g

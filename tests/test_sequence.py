@@ -7,7 +7,6 @@ projected with a little labelling noise.
 import json
 from dataclasses import replace
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -91,11 +90,12 @@ def test_a_frame_of_sequence_mode_is_solved_as_reconstruct_solves_it(feet):
     """Sequence mode runs reconstruct()'s steps itself (to keep each frame's references and
     shortlist): the same result, given its own shortlist again too."""
     from core.reconstruct import Options
-    from core.sequence import _frame
+    from core.sequence import _frame, _pivotal
     for fig in shot_figures(shot_truth(frames=3)):
         alone = reconstruct(fig, LIBRARY, feet_on_floor=feet)
         fresh = _frame(fig, LIBRARY, top_k=10, feet_on_floor=feet, options=Options())
-        again = _frame(fig, LIBRARY, fresh.pool, top_k=10, feet_on_floor=feet, options=Options())
+        pool = _pivotal(fig, LIBRARY, top_k=10, options=Options()).pool
+        again = _frame(fig, LIBRARY, pool, top_k=10, feet_on_floor=feet, options=Options())
         for frame in (fresh, again):
             got = frame.result
             np.testing.assert_array_equal(got.joints3d, alone.joints3d)
@@ -194,22 +194,24 @@ def test_shot_lengths_are_the_frames_shares_at_their_median_size_and_the_image_b
     figs = shot_figures(truth, noise=0.0)
     sizes = np.linspace(0.8, 1.2, 9)                  # each frame's own estimate at its own size
     body = LIBRARY.joints[3].astype(float)
-    results = [SimpleNamespace(joints3d=body * c, scale=300.0 / c) for c in sizes]
     own = bone_lengths(body)
+    estimates, scales = own * sizes[:, None], 300.0 / sizes
     pairs = np.array([own[[S[n], S[n.replace("left", "right")]]].mean() if "left" in n else
                       own[[S[n], S[n.replace("right", "left")]]].mean() if "right" in n else own[S[n]]
                       for n in SEGMENT_NAMES])
     # one length per mirror pair, the frames' shares at their median size
-    np.testing.assert_allclose(shot_lengths(figs, results, percentile=0.0), pairs * np.median(sizes), rtol=1e-9)
+    np.testing.assert_allclose(shot_lengths(figs, estimates, scales, percentile=0.0), pairs * np.median(sizes),
+                               rtol=1e-9)
     # a segment the image shows longer than its estimate is at least its high percentile there
     # (image length over the frame's scale, at the frame's size)
-    wide = [SimpleNamespace(joints3d=r.joints3d, scale=r.scale / 3) for r in results]
+    wide = scales / 3
     torso_px = np.array([np.linalg.norm(f.points[J["neck"]] - f.points[J["pelvis"]]) for f in figs])
-    seen = torso_px / np.array([r.scale for r in wide]) * np.median(sizes) / sizes
-    np.testing.assert_allclose(shot_lengths(figs, wide, percentile=90.0)[S["torso"]], np.percentile(seen, 90))
+    seen = torso_px / wide * np.median(sizes) / sizes
+    np.testing.assert_allclose(shot_lengths(figs, estimates, wide, percentile=90.0)[S["torso"]],
+                               np.percentile(seen, 90))
     # lengths the figures give are kept exactly
     given = [replace(f, segment_lengths={"torso": 0.61}) for f in figs]
-    assert shot_lengths(given, results)[S["torso"]] == 0.61
+    assert shot_lengths(given, estimates, scales)[S["torso"]] == 0.61
 
 
 # ------------------------------------------------------------------ the command line

@@ -75,7 +75,7 @@ class SequenceOptions:
     sign_change: float = 1.0        # ... plus this for any change (a flat frame does not make it free)
     sign_limits: float = 3.0        # cost of a depth sign that breaks the segment's joint limit
     view_switch: float = 3.0        # "auto" root direction: cost of a change, per 45 degrees (table score units)
-    pool_reach: int = 0             # a frame re-ranks the shortlist of a frame this near (same view), if any
+    pool_reach: int = 1             # a frame re-ranks the shortlist of a frame this near (same view), if any
 
 
 def _failure(exc: Exception) -> str:

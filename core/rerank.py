@@ -72,7 +72,7 @@ def _fit(moments, thetas):
     cross = np.maximum(a_x * c - a_z * s + a_y, 0)
     norm = s_xx * (c * c) - 2 * s_xz * (c * s) + s_zz * (s * s) + s_yy
     scale = cross / np.maximum(norm, 1e-12)
-    return (total - scale * cross) / max(total, 1e-12), scale
+    return (total - scale * cross) / np.maximum(total, 1e-12), scale
 
 
 FIT_PAIRS = [(J[a], J[b]) for a, b in GIRDLE_JOINTS] + list(zip(SEGMENT_PARENT.tolist(), SEGMENT_CHILD.tolist()))
@@ -150,6 +150,47 @@ def rerank(library, candidates: np.ndarray, points: np.ndarray, visible: np.ndar
            confidence=None) -> Fit:
     """Fit every candidate to the figure's image-plane points (14, 2) and rank them by residual;
     confidence (14,) weighs the joints' vectors (None: all 1)."""
+    return rerank_figures(library, [(candidates, points, visible, k, lengths, girdle_scale, confidence)], opts)[0]
+
+
+def rerank_figures(library, figures: list, opts: RerankOptions = RerankOptions()) -> list:
+    """rerank() of several figures, each (candidates, points, visible, k, lengths, girdle_scale,
+    confidence): the same Fits, with the kept fits of all of them polished and rebuilt together
+    (numpy is slow on short arrays)."""
+    turned = [_turned(library, *figure[:6], opts, figure[6]) for figure in figures]
+    postures = np.concatenate([p for p, _, _ in turned])          # each figure's kept, one after another
+    spans = np.diff(np.cumsum([0] + [len(p) for p, _, _ in turned]))
+    figure_of = np.repeat(np.arange(len(figures)), spans)
+    kept = tuple(np.concatenate(m) for m in zip(*(moments for _, moments, _ in turned)))
+    t = np.concatenate([theta for _, _, (theta, _) in turned])
+    h = np.concatenate([np.full(len(theta), step / 2) for _, _, (theta, step) in turned])
+    # the kept ones: a few more parabola steps on shrinking brackets make the turn exact
+    for _ in range(opts.turn_polish):
+        r = _fit(kept, t + np.stack([-h, np.zeros(len(h)), h]))[0]
+        t = t + _parabola(r[0], r[1], r[2]) * h
+        h /= 4
+    res, sc = (a[0] for a in _fit(kept, t[None]))
+    rows = np.lexsort((postures, res, figure_of))              # each figure's by residual, ties to the lower number
+    postures, figure_of, t, res, sc = postures[rows], figure_of[rows], t[rows], res[rows], sc[rows]
+    # the kept candidates, rebuilt with the figure's lengths, in their own camera frames
+    girdle = np.array([float(f[5]) for f in figures])[figure_of]
+    b = np.empty((len(postures), 14, 3))
+    by_lengths = {}
+    for n, figure in enumerate(figures):
+        by_lengths.setdefault(np.asarray(figure[4], dtype=np.float64).tobytes(), []).append(n)
+    for lengths, members in by_lengths.items():
+        mine = np.isin(figure_of, members)
+        b[mine] = rebuild(library.joints[postures[mine]], library.unit_vectors[postures[mine]].astype(np.float64),
+                          np.frombuffer(lengths), girdle[mine])
+    rot_c, rot_s = np.cos(t)[:, None], np.sin(t)[:, None]
+    cam = np.stack([b[..., 0] * rot_c - b[..., 2] * rot_s, b[..., 1], b[..., 0] * rot_s + b[..., 2] * rot_c], -1)
+    return [Fit(postures[n], t[n], sc[n], res[n], cam[n], _weights(res[n], opts.temperature))
+            for n in (figure_of == f for f in range(len(figures)))]
+
+
+def _turned(library, candidates, points, visible, k, lengths, girdle_scale, opts: RerankOptions, confidence):
+    """A figure's fits on the turn grid, refined by a parabola: the `keep` best (their postures,
+    their moments in float64, (their turns, the grid's step))."""
     cand = np.asarray(candidates[: opts.pool])
     if opts.fit_on == "joints":
         moments = _moments(*_vectors(library, cand, lengths, girdle_scale, points, visible), True)
@@ -168,22 +209,9 @@ def rerank(library, candidates: np.ndarray, points: np.ndarray, visible: np.ndar
     near_moments = tuple(m[near] if isinstance(m, np.ndarray) else m for m in moments)
     best = _best(_fit(near_moments, theta[None])[0][0], cand[near], opts.keep)
     order, theta = near[best], theta[best]
-    # the kept ones: a few more parabola steps on shrinking brackets make the turn exact
-    kept = tuple(m[order].astype(np.float64) if isinstance(m, np.ndarray) else m for m in moments)
-    t, h = theta, step / 2
-    for _ in range(opts.turn_polish):
-        r = _fit(kept, t + np.array([-h, 0.0, h])[:, None])[0]
-        t = t + _parabola(r[0], r[1], r[2]) * h
-        h /= 4
-    res_k, sc_k = (a[0] for a in _fit(kept, t[None]))
-    again = np.lexsort((cand[order], res_k))
-    order, t, res_k, sc_k = order[again], t[again], res_k[again], sc_k[again]
-    # the kept candidates, rebuilt with the figure's lengths, in their own camera frames
-    b = rebuild(library.joints[cand[order]], library.unit_vectors[cand[order]].astype(np.float64), lengths,
-                np.full(len(order), girdle_scale))
-    rot_c, rot_s = np.cos(t)[:, None], np.sin(t)[:, None]
-    cam = np.stack([b[..., 0] * rot_c - b[..., 2] * rot_s, b[..., 1], b[..., 0] * rot_s + b[..., 2] * rot_c], -1)
-    return Fit(cand[order], t, sc_k, res_k, cam, _weights(res_k, opts.temperature))
+    kept = tuple(m[order].astype(np.float64) if isinstance(m, np.ndarray) else np.full(len(order), m)
+                 for m in moments)
+    return cand[order], kept, (theta, step)
 
 
 def refit_scale(fit: Fit, points: np.ndarray, visible: np.ndarray, on: str = "segments", confidence=None) -> float:

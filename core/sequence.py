@@ -55,13 +55,16 @@ from .errors import BadInput
 from .figure import Figure
 from .limits import segment_within_limits
 from .proportions import GROUP_OF, standing_height
-from .reconstruct import (Options, Pivot, Result, Solve, _check, _result, _Solved, figure_angles, pivotal_posture, reconstruct,
-                          retrieve_candidates, seen_with_confidence)
+from .reconstruct import (Options, Pivot, Result, Solve, _check, _fitted_pivot, _result, _Solved, figure_angles,
+                          pivotal_posture, reconstruct, retrieve_candidates, seen_with_confidence,
+                          segment_lengths_for)
+from .rerank import rerank_figures
 from .retrieval import retrieve
 from .skeleton import Skeleton, smooth
 
 SKIPPED = "skipped: the frame has no markers"
 INTERNAL = "internal error"
+_TOGETHER = 16      # pass 2's frames re-ranked together (a caller's progress and cancel wait for them)
 
 
 @dataclass(frozen=True)
@@ -75,7 +78,7 @@ class SequenceOptions:
     sign_change: float = 1.0        # ... plus this for any change (a flat frame does not make it free)
     sign_limits: float = 3.0        # cost of a depth sign that breaks the segment's joint limit
     view_switch: float = 3.0        # "auto" root direction: cost of a change, per 45 degrees (table score units)
-    pool_reach: int = 1             # a frame re-ranks the shortlist of a frame this near (same view), if any
+    pool_reach: int = 2             # a frame re-ranks the shortlist of a frame this near (same view), if any
 
 
 def _failure(exc: Exception) -> str:
@@ -107,8 +110,8 @@ class _Pivotal:
     voting: np.ndarray
     root_direction: int
     pool: np.ndarray            # the candidates re-ranked (the tables' shortlist at that root direction)
-    pivot: Pivot
-    clock: tuple                # its start and the tables' end (perf_counter)
+    timings_ms: dict            # "tables", then "retrieve" (to the pivotal posture), as reconstruct's
+    pivot: Pivot | None = None
 
 
 @dataclass
@@ -120,9 +123,9 @@ class _Frame:
     weights: np.ndarray         # (K,)
 
 
-def _pivotal(fig: Figure, library, pool=None, *, top_k: int, options: Options) -> _Pivotal:
-    """reconstruct()'s steps to the pivotal posture; pool: the candidates to re-rank at the
-    figure's root direction (None: the tables' shortlist)."""
+def _tables(fig: Figure, library, pool=None, *, top_k: int, options: Options) -> _Pivotal:
+    """reconstruct()'s steps to the pivotal one; pool: the candidates to re-rank at the figure's
+    root direction (None: the tables' shortlist)."""
     _check(library, None, None)
     fig = seen_with_confidence(fig)
     t0 = time.perf_counter()
@@ -131,36 +134,62 @@ def _pivotal(fig: Figure, library, pool=None, *, top_k: int, options: Options) -
         k, pool = retrieve_candidates(fig, library, alpha, voting, top_k, options)
     else:
         k = fig.root_direction
-    t_tables = time.perf_counter()
-    return _Pivotal(fig, plane, alpha, voting, k, pool, pivotal_posture(fig, library, plane, k, pool, top_k, options),
-                    (t0, t_tables))
+    return _Pivotal(fig, plane, alpha, voting, k, pool, {"tables": (time.perf_counter() - t0) * 1e3})
+
+
+def _pivot(first: _Pivotal, library, *, top_k: int, options: Options) -> _Pivotal:
+    t0 = time.perf_counter()
+    first.pivot = pivotal_posture(first.fig, library, first.plane, first.root_direction, first.pool, top_k, options)
+    first.timings_ms["retrieve"] = first.timings_ms["tables"] + (time.perf_counter() - t0) * 1e3
+    return first
+
+
+def _pivotal(fig: Figure, library, pool=None, *, top_k: int, options: Options) -> _Pivotal:
+    """reconstruct()'s steps to the pivotal posture (pool: as _tables')."""
+    return _pivot(_tables(fig, library, pool, top_k=top_k, options=options), library, top_k=top_k, options=options)
+
+
+def _pivots(firsts: list, library, *, top_k: int, options: Options) -> list:
+    """_pivot() of several frames (_tables' outcomes), each a _Pivotal or the str saying why it has
+    none. The frames whose lengths are all given (pass 2's) are re-ranked together
+    (core.rerank.rerank_figures): for them pivotal_posture is that one re-ranking."""
+    together = []
+    for first in firsts:
+        if isinstance(first, _Pivotal) and options.rerank is not None:
+            lengths, girdle_scale, known = segment_lengths_for(
+                first.fig, library.segment_lengths[int(first.pool[0])], options.proportions)
+            if known.all() or options.proportions is None:
+                together.append((first, lengths, girdle_scale))
+    t0 = time.perf_counter()
+    try:
+        fits = rerank_figures(library, [(f.pool, f.plane, f.fig.visible, f.root_direction, lengths, girdle_scale,
+                                         f.fig.confidence) for f, lengths, girdle_scale in together], options.rerank)
+    except Exception:               # a bug of ours: each frame on its own, to fail alone
+        together, fits = [], []
+    share = (time.perf_counter() - t0) * 1e3 / max(len(together), 1)
+    for (first, lengths, girdle_scale), fit in zip(together, fits):
+        first.pivot = _fitted_pivot(first.root_direction, fit.postures[:top_k].tolist(), int(first.pool[0]), lengths,
+                                    girdle_scale, fit, options)
+        first.timings_ms["retrieve"] = first.timings_ms["tables"] + share
+    return [_solve_one(_pivot, first, library, top_k=top_k, options=options)
+            if isinstance(first, _Pivotal) and first.pivot is None else first for first in firsts]
 
 
 def _solved(first: _Pivotal, library, *, feet_on_floor, options: Options) -> _Frame:
     """reconstruct()'s steps after the pivotal one."""
-    fig, pivot, (t0, t_tables) = first.fig, first.pivot, first.clock
+    fig, pivot = first.fig, first.pivot
     solve = Solve(first.root_direction, pivot.proportions,
                   () if pivot.fit is None else tuple(pivot.fit.postures.tolist()), pivot.pivotal, {})
     t1 = time.perf_counter()
     solved = _Solved(fig, first.plane, pivot, fig.feet_on_floor if feet_on_floor is None else feet_on_floor,
                      options)
     joints, floor = solved.final({})
-    t2 = time.perf_counter()
+    timings = {**first.timings_ms, "reconstruct": (time.perf_counter() - t1) * 1e3}
     result = _finite(_result(fig, library, first.alpha, first.voting, pivot, solve, solved.physical({}), joints,
-                             floor, [], {"retrieve": (t1 - t0) * 1e3, "reconstruct": (t2 - t1) * 1e3,
-                                         "tables": (t_tables - t0) * 1e3}, options))
+                             floor, [], timings, options))
     if isinstance(result, str) or pivot.fit is None:
         return result if isinstance(result, str) else _Frame(result, first.pool, pivot.joints[None], np.ones(1))
     return _Frame(result, first.pool, pivot.fit.joints, pivot.fit.weights)
-
-
-def _frame(fig: Figure, library, pool=None, *, top_k: int, feet_on_floor, options: Options):
-    """A frame as reconstruct() solves it (pool: as _pivotal's), a _Frame, or the str saying why it
-    has none."""
-    first = _solve_one(_pivotal, fig, library, pool, top_k=top_k, options=options)
-    if isinstance(first, str):
-        return first
-    return _solve_one(_solved, first, library, feet_on_floor=feet_on_floor, options=options)
 
 
 def _sized(fig: Figure, library, *, top_k: int, feet_on_floor, options: Options):
@@ -215,14 +244,21 @@ def solve_shot(figures, library, *, top_k: int = 10, feet_on_floor: bool | None 
     # the frames whose own shortlist is known (the lengths do not change it), by their root direction
     shortlists = {(i, p.root_direction): p.pool for i, (p, _) in first.items()}
     solved = {}
-    for step, i in enumerate(good):                                     # pass 2
-        near = [j for j in range(i - sequence.pool_reach, i + sequence.pool_reach + 1) if (j, views[i]) in shortlists]
-        pool = shortlists[min(near, key=lambda j: abs(j - i)), views[i]] if near else None
-        solved[i] = _frame(shot[i], library, pool, top_k=top_k, feet_on_floor=feet_on_floor, options=options)
-        if isinstance(solved[i], _Frame) and pool is None:
-            shortlists[i, views[i]] = solved[i].pool
-        outcomes[i] = solved[i].result if isinstance(solved[i], _Frame) else solved[i]
-        yield len(sample) + step + 1, total
+    for start in range(0, len(good), _TOGETHER):                        # pass 2
+        firsts = []
+        for i in good[start:start + _TOGETHER]:
+            near = [j for j in range(i - sequence.pool_reach, i + sequence.pool_reach + 1)
+                    if (j, views[i]) in shortlists]
+            pool = shortlists[min(near, key=lambda j: abs(j - i)), views[i]] if near else None
+            firsts.append(_solve_one(_tables, shot[i], library, pool, top_k=top_k, options=options))
+            if pool is None and isinstance(firsts[-1], _Pivotal):
+                shortlists[i, views[i]] = firsts[-1].pool
+        for step, (i, first) in enumerate(zip(good[start:], _pivots(firsts, library, top_k=top_k, options=options)),
+                                          start=start):
+            solved[i] = first if isinstance(first, str) else \
+                _solve_one(_solved, first, library, feet_on_floor=feet_on_floor, options=options)
+            outcomes[i] = solved[i].result if isinstance(solved[i], _Frame) else solved[i]
+            yield len(sample) + step + 1, total
     good = [i for i in good if isinstance(outcomes[i], Result)]
     if not good:
         return outcomes

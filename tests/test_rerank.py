@@ -7,7 +7,7 @@ import pytest
 
 from core.body import SEGMENT_NAMES, view_angle, view_rotation
 from core.library import PostureLibrary
-from core.rerank import FIT_PAIRS, RerankOptions, _basis_moments, _best, _moments, rerank
+from core.rerank import FIT_PAIRS, RerankOptions, _basis_moments, _best, _moments, rerank, rerank_figures
 from tests.postures import random_postures, segment_length
 
 LIBRARY = PostureLibrary.from_joints(random_postures(300, seed=17))
@@ -55,3 +55,21 @@ def test_best_keeps_ties_in_posture_order():
     cand = np.arange(100, 130)
     order = _best(residual, cand, 4)
     assert cand[order].tolist() == [101, 103, 104, 107]
+
+
+def test_figures_reranked_together_are_fitted_as_each_alone():
+    """rerank_figures polishes and rebuilds several figures' fits at once: each Fit is rerank()'s."""
+    rng = np.random.default_rng(5)
+    figures = []
+    for n, k in enumerate((1, 4, 4, 7)):
+        truth = LIBRARY.joints[10 * n + 3].astype(np.float64) @ view_rotation(view_angle(k) + 0.1 * n).T
+        visible = np.ones(14, dtype=bool)
+        visible[[4, 13][: n % 3]] = False
+        lengths = LENGTHS * (1.0 + 0.05 * n)             # the figures' own lengths: rebuilt apart
+        figures.append((rng.permutation(len(LIBRARY))[:200], truth[:, :2] * 200 + rng.normal(0, 2, (14, 2)),
+                        visible, k, lengths if n != 2 else figures[1][4], 1.0 + 0.1 * n, rng.uniform(0.5, 1, 14)))
+    together = rerank_figures(LIBRARY, figures, RerankOptions(keep=8))
+    for figure, fit in zip(figures, together):
+        alone = rerank(LIBRARY, *figure[:6], RerankOptions(keep=8), figure[6])
+        for field in ("postures", "theta", "scale", "residual", "joints", "weights"):
+            np.testing.assert_array_equal(getattr(fit, field), getattr(alone, field))

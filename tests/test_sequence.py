@@ -87,22 +87,25 @@ def test_per_frame_mode_is_reconstruct():
 
 @pytest.mark.parametrize("feet", [False, True])
 def test_a_frame_of_sequence_mode_is_solved_as_reconstruct_solves_it(feet):
-    """Sequence mode runs reconstruct()'s steps itself (to keep each frame's references and
-    shortlist): the same result, given its own shortlist again too."""
+    """Sequence mode runs reconstruct()'s steps itself (to keep each frame's shortlist and
+    references, and to re-rank frames together): the same result, given its own shortlist again too."""
     from core.reconstruct import Options
-    from core.sequence import _frame, _pivotal
-    for fig in shot_figures(shot_truth(frames=3)):
-        alone = reconstruct(fig, LIBRARY, feet_on_floor=feet)
-        fresh = _frame(fig, LIBRARY, top_k=10, feet_on_floor=feet, options=Options())
-        pool = _pivotal(fig, LIBRARY, top_k=10, options=Options()).pool
-        again = _frame(fig, LIBRARY, pool, top_k=10, feet_on_floor=feet, options=Options())
-        for frame in (fresh, again):
+    from core.sequence import _pivots, _solved, _tables
+    figs = [replace(f, segment_lengths=dict(zip(SEGMENT_NAMES, LIBRARY.segment_lengths[3].tolist())))
+            for f in shot_figures(shot_truth(frames=3))]
+    alone = [reconstruct(fig, LIBRARY, feet_on_floor=feet) for fig in figs]
+    fresh = [_tables(fig, LIBRARY, top_k=10, options=Options()) for fig in figs]
+    again = [_tables(fig, LIBRARY, first.pool, top_k=10, options=Options()) for fig, first in zip(figs, fresh)]
+    for firsts in (fresh, again, fresh[1:2]):
+        for first in _pivots(firsts, LIBRARY, top_k=10, options=Options()):
+            frame = _solved(first, LIBRARY, feet_on_floor=feet, options=Options())
+            want = alone[figs.index(next(f for f in figs if f.name == first.fig.name))]
             got = frame.result
-            np.testing.assert_array_equal(got.joints3d, alone.joints3d)
+            np.testing.assert_array_equal(got.joints3d, want.joints3d)
             assert (got.scale, got.floor, got.depth_signs, got.candidates, got.solve) == \
-                (alone.scale, alone.floor, alone.depth_signs, alone.candidates, alone.solve)
-            np.testing.assert_array_equal(frame.references[0], alone.pivotal_joints3d)
-            assert len(frame.references) == len(frame.weights) == len(alone.solve.references)
+                (want.scale, want.floor, want.depth_signs, want.candidates, want.solve)
+            np.testing.assert_array_equal(frame.references[0], want.pivotal_joints3d)
+            assert len(frame.references) == len(frame.weights) == len(want.solve.references)
 
 
 def test_a_skipped_frame_and_an_unreadable_file_each_have_their_reason():

@@ -8,7 +8,8 @@ The shots are the sequence protocol's figures (core.sequence_protocol, seed 0) o
 solves every shot in both modes, the modes alternating so that this shared machine's drift falls
 on both; a mode's time is its fastest pass (the one least disturbed). Frames per second count
 every frame of the shots; the targets: at least 100 frames per second in sequence mode, and at
-least half of per-frame mode's.
+least half of per-frame mode's. The process's CPU time per frame is printed too: other work on
+the machine slows the wall clock more than it does that.
 """
 
 from __future__ import annotations
@@ -46,17 +47,19 @@ def main(argv=None):
     frames = sum(len(s.figures) for s in shots)
     reconstruct_sequence(shots[0].figures[:3], library)          # warm: derived arrays, caches
     best = {m: float("inf") for m in MODES}
+    cpu = dict(best)
     for _ in range(args.repeat):
         for mode, sequence in MODES.items():
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             for shot in shots:
                 reconstruct_sequence(shot.figures, library, sequence=sequence)
             best[mode] = min(best[mode], time.perf_counter() - t0)
+            cpu[mode] = min(cpu[mode], time.process_time() - c0)
     print(f"{frames} frames ({', '.join(args.clips)}), built-in library ({len(library)} postures), "
           f"fastest of {args.repeat} passes\n")
-    print("| mode | frames/s | ms/frame |\n|---|---|---|")
+    print("| mode | frames/s | ms/frame | CPU ms/frame |\n|---|---|---|---|")
     for mode, seconds in best.items():
-        print(f"| {mode} | {frames / seconds:.0f} | {seconds / frames * 1e3:.2f} |")
+        print(f"| {mode} | {frames / seconds:.0f} | {seconds / frames * 1e3:.2f} | {cpu[mode] / frames * 1e3:.2f} |")
     print(f"\nsequence / per-frame throughput: {best['per-frame'] / best['sequence']:.2f}x")
 
 

@@ -14,8 +14,9 @@ given as a str is a frame whose file could not be read (its message is passed th
 
 Sequence mode solves the shot in three passes over its frames:
 
-1. frames spread over the shot (SequenceOptions.length_frames of them) as `reconstruct` does:
-   each one's estimate of the person's lengths (core.proportions) and its scale;
+1. frames spread over the shot (SequenceOptions.length_frames of them) as `reconstruct` does, to
+   the pivotal step: each one's estimate of the person's lengths (core.proportions) and its scale
+   (the re-ranked fits');
 2. every frame with ONE set of segment lengths for the shot (shot_lengths: each segment's median
    share of the standing height over those frames, never shorter than a high percentile of its
    image length over the scale, which bounds it from below) and one root direction track
@@ -29,9 +30,12 @@ Sequence mode solves the shot in three passes over its frames:
    (reconstructed segments look flat far more often than they are). A segment whose sign the
    path changes keeps its lean, mirrored in depth, as core.physical forces a sign (with_signs).
 
-A frame is solved by reconstruct()'s own steps (_frame, the same result), which keep what the
-later passes reuse rather than compute again: its shortlist (pass 2 of a frame of pass 1, at the
-same root direction: the lengths do not change it) and its references (the sign path's).
+A frame is solved by reconstruct()'s own steps (_tables, _pivots, _solved: reconstruct's result),
+which keep what is reused rather than computed again (issue 10's throughput): the tables'
+shortlist (the lengths do not change it), which a frame of pass 2 takes from a frame within
+SequenceOptions.pool_reach at the same root direction (2 frames cost no accuracy on DEV: the
+re-ranking, not the tables, orders the candidates); the references (the sign path's). Pass 2
+re-ranks its frames together (core.rerank.rerank_figures, the same fits), _TOGETHER at a time.
 
 Then the postures become rotations of one skeleton (core.skeleton: the shot's lengths, one shape
 of the girdles), smoothed over neighbouring frames by a Gaussian of SequenceOptions.smoothing

@@ -108,6 +108,20 @@ def test_a_frame_of_sequence_mode_is_solved_as_reconstruct_solves_it(feet):
             assert len(frame.references) == len(frame.weights) == len(want.solve.references)
 
 
+def test_frames_re_ranked_together_fail_alone(monkeypatch):
+    """Should re-ranking frames together fail (a bug of ours), each frame is re-ranked on its own:
+    the same shot."""
+    import core.sequence
+    figs = shot_figures(shot_truth(frames=6))
+    want = reconstruct_sequence(figs, LIBRARY)
+
+    def broken(*args, **kwargs):
+        raise FloatingPointError("a bug")
+    monkeypatch.setattr(core.sequence, "rerank_figures", broken)
+    for got, expected in zip(reconstruct_sequence(figs, LIBRARY), want):
+        np.testing.assert_array_equal(got.joints3d, expected.joints3d)
+
+
 def test_a_skipped_frame_and_an_unreadable_file_each_have_their_reason():
     figs = shot_figures(shot_truth(frames=8))
     figs[2] = Figure("skipped", np.full((14, 2), np.nan), skip=True, frame=2)

@@ -34,8 +34,9 @@ A frame is solved by reconstruct()'s own steps (_tables, _pivots, _solved: recon
 which keep what is reused rather than computed again (issue 10's throughput): the tables'
 shortlist (the lengths do not change it), which a frame of pass 2 takes from a frame within
 SequenceOptions.pool_reach at the same root direction (2 frames cost no accuracy on DEV: the
-re-ranking, not the tables, orders the candidates); the references (the sign path's). Pass 2
-re-ranks its frames together (core.rerank.rerank_figures, the same fits), _TOGETHER at a time.
+re-ranking, not the tables, orders the candidates); the references (the sign path's). Frames
+are re-ranked together (_pivots, core.rerank.rerank_figures: the same fits), pass 1's all at once,
+pass 2's _TOGETHER at a time.
 
 Then the postures become rotations of one skeleton (core.skeleton: the shot's lengths, one shape
 of the girdles), smoothed over neighbouring frames by a Gaussian of SequenceOptions.smoothing
@@ -58,11 +59,11 @@ from .body import (GIRDLE_JOINTS, JOINT_INDEX as J, N_VIEWS, SEGMENT_CHILD, SEGM
 from .errors import BadInput
 from .figure import Figure
 from .limits import segment_within_limits
-from .proportions import GROUP_OF, standing_height
+from .proportions import GROUP_OF, estimate, standing_height
 from .reconstruct import (Options, Pivot, Result, Solve, _check, _fitted_pivot, _result, _Solved, figure_angles,
                           pivotal_posture, reconstruct, retrieve_candidates, seen_with_confidence,
                           segment_lengths_for)
-from .rerank import rerank_figures
+from .rerank import refit_scale, rerank_figures
 from .retrieval import retrieve
 from .skeleton import Skeleton, smooth
 
@@ -148,35 +149,54 @@ def _pivot(first: _Pivotal, library, *, top_k: int, options: Options) -> _Pivota
     return first
 
 
-def _pivotal(fig: Figure, library, pool=None, *, top_k: int, options: Options) -> _Pivotal:
-    """reconstruct()'s steps to the pivotal posture (pool: as _tables')."""
-    return _pivot(_tables(fig, library, pool, top_k=top_k, options=options), library, top_k=top_k, options=options)
-
-
 def _pivots(firsts: list, library, *, top_k: int, options: Options) -> list:
     """_pivot() of several frames (_tables' outcomes), each a _Pivotal or the str saying why it has
-    none. The frames whose lengths are all given (pass 2's) are re-ranked together
-    (core.rerank.rerank_figures): for them pivotal_posture is that one re-ranking."""
-    together = []
-    for first in firsts:
-        if isinstance(first, _Pivotal) and options.rerank is not None:
-            lengths, girdle_scale, known = segment_lengths_for(
-                first.fig, library.segment_lengths[int(first.pool[0])], options.proportions)
-            if known.all() or options.proportions is None:
-                together.append((first, lengths, girdle_scale))
+    none, with the re-ranking's rounds (core.reconstruct._fitted_references': the fits, then the
+    lengths estimated with them and the kept fits again at those) done for all of them together
+    (core.rerank.rerank_figures, the same fits)."""
+    if options.rerank is None:
+        return [first if isinstance(first, str) else _solve_one(_pivot, first, library, top_k=top_k, options=options)
+                for first in firsts]
     t0 = time.perf_counter()
+    rr = options.rerank
+    rows = [[first, *segment_lengths_for(first.fig, library.segment_lengths[int(first.pool[0])], options.proportions)]
+            for first in firsts if isinstance(first, _Pivotal)]
     try:
-        fits = rerank_figures(library, [(f.pool, f.plane, f.fig.visible, f.root_direction, lengths, girdle_scale,
-                                         f.fig.confidence) for f, lengths, girdle_scale in together], options.rerank)
+        fits = _rerank_rows(library, rows, [first.pool for first, *_ in rows], [rr] * len(rows))
+        for _ in range(0 if options.proportions is None else options.proportions.rounds):
+            again = [n for n, (_, _, _, known) in enumerate(rows) if not known.all()]
+            for n in again:
+                (first, lengths, _, known), fit, fig = rows[n], fits[n], rows[n][0].fig
+                scale = refit_scale(fit, first.plane, fig.visible, rr.fit_on, fig.confidence)
+                rows[n][1] = estimate(first.plane, fig.visible, lengths, known, scale, fit.joints, fit.weights,
+                                      fig.person_height is not None, options.proportions, fig.confidence)
+            refits = _rerank_rows(library, [rows[n] for n in again], [fits[n].postures for n in again],
+                                  [replace(rr, keep=len(fits[n].postures)) for n in again])
+            for n, fit in zip(again, refits):
+                fits[n] = fit
     except Exception:               # a bug of ours: each frame on its own, to fail alone
-        together, fits = [], []
-    share = (time.perf_counter() - t0) * 1e3 / max(len(together), 1)
-    for (first, lengths, girdle_scale), fit in zip(together, fits):
+        return [first if isinstance(first, str) else _solve_one(_pivot, first, library, top_k=top_k, options=options)
+                for first in firsts]
+    share = (time.perf_counter() - t0) * 1e3 / max(len(rows), 1)
+    for (first, lengths, girdle_scale, _), fit in zip(rows, fits):
         first.pivot = _fitted_pivot(first.root_direction, fit.postures[:top_k].tolist(), int(first.pool[0]), lengths,
                                     girdle_scale, fit, options)
         first.timings_ms["retrieve"] = first.timings_ms["tables"] + share
-    return [_solve_one(_pivot, first, library, top_k=top_k, options=options)
-            if isinstance(first, _Pivotal) and first.pivot is None else first for first in firsts]
+    return firsts
+
+
+def _rerank_rows(library, rows: list, candidates: list, opts: list) -> list:
+    """The Fits of _pivots' rows [first, lengths, girdle scale, known] with these candidates and
+    options, one rerank_figures per distinct options."""
+    fits = [None] * len(rows)
+    for o in set(opts):
+        mine = [n for n, x in enumerate(opts) if x == o]
+        together = rerank_figures(library, [(candidates[n], rows[n][0].plane, rows[n][0].fig.visible,
+                                             rows[n][0].root_direction, rows[n][1], rows[n][2],
+                                             rows[n][0].fig.confidence) for n in mine], o)
+        for n, fit in zip(mine, together):
+            fits[n] = fit
+    return fits
 
 
 def _solved(first: _Pivotal, library, *, feet_on_floor, options: Options) -> _Frame:
@@ -196,11 +216,10 @@ def _solved(first: _Pivotal, library, *, feet_on_floor, options: Options) -> _Fr
     return _Frame(result, first.pool, pivot.fit.joints, pivot.fit.weights)
 
 
-def _sized(fig: Figure, library, *, top_k: int, feet_on_floor, options: Options):
-    """Pass 1's frame: (its pivotal step, which estimates the person's lengths, and its scale s), or the
-    str saying why it has none. s is the fits' (undoing the perspective refits it, within about a
-    percent), or where they see no size the whole solve's."""
-    first = _solve_one(_pivotal, fig, library, top_k=top_k, options=options)
+def _sized(first, library, *, feet_on_floor, options: Options):
+    """Pass 1's frame from its pivotal step (a _Pivotal, which estimates the person's lengths, or the
+    str saying why it has none): (it, its scale s), or the str. s is the fits' (undoing the
+    perspective refits it, within about a percent), or where they see no size the whole solve's."""
     if isinstance(first, str) or first.pivot.scale is not None:
         return first if isinstance(first, str) else (first, first.pivot.scale)
     whole = _solve_one(_solved, first, library, feet_on_floor=feet_on_floor, options=options)
@@ -220,22 +239,24 @@ def solve_shot(figures, library, *, top_k: int = 10, feet_on_floor: bool | None 
                 outcomes[i] = _finite(outcomes[i])
             yield step + 1, len(valid)
         return outcomes
-    # pass 1 on frames spread over the shot (the person's lengths need no more); should they all
-    # fail, on the others until one does not
+    # pass 1 on frames spread over the shot (the person's lengths need no more), re-ranked together;
+    # should they all fail, on the others one at a time until one does not
     every = max(1, -(-len(valid) // sequence.length_frames))
     sample = valid[::every]
     rest = sorted(set(valid) - set(sample))
     total = len(sample) + 2 * len(valid)
     first = {}
-    for step, i in enumerate(sample + rest):
-        if step >= len(sample) and first:
+    for batch in [sample] + [[i] for i in rest]:
+        if first:
             break
-        sized = _sized(figures[i], library, top_k=top_k, feet_on_floor=feet_on_floor, options=options)
-        if isinstance(sized, str):
-            outcomes[i] = sized                # bad markers stay bad
-        else:
-            first[i] = sized
-        yield min(step + 1, len(sample)), total
+        firsts = [_solve_one(_tables, figures[i], library, top_k=top_k, options=options) for i in batch]
+        for step, (i, pivotal) in enumerate(zip(batch, _pivots(firsts, library, top_k=top_k, options=options))):
+            sized = _sized(pivotal, library, feet_on_floor=feet_on_floor, options=options)
+            if isinstance(sized, str):
+                outcomes[i] = sized            # bad markers stay bad
+            else:
+                first[i] = sized
+            yield (step + 1 if batch is sample else len(sample)), total
     if not first:
         return outcomes
     good = [i for i in valid if outcomes[i] is None]

@@ -85,14 +85,17 @@ def test_per_frame_mode_is_reconstruct():
         assert outcome.depth_signs == alone.depth_signs and outcome.pivotal == alone.pivotal
 
 
-@pytest.mark.parametrize("feet", [False, True])
-def test_a_frame_of_sequence_mode_is_solved_as_reconstruct_solves_it(feet):
+@pytest.mark.parametrize("feet, lengths", [(False, False), (True, False), (False, True)])
+def test_a_frame_of_sequence_mode_is_solved_as_reconstruct_solves_it(feet, lengths):
     """Sequence mode runs reconstruct()'s steps itself (to keep each frame's shortlist and
-    references, and to re-rank frames together): the same result, given its own shortlist again too."""
+    references, and to re-rank frames together, with the lengths' rounds where the figure lacks
+    them): the same result, given its own shortlist again too."""
     from core.reconstruct import Options
     from core.sequence import _pivots, _solved, _tables
-    figs = [replace(f, segment_lengths=dict(zip(SEGMENT_NAMES, LIBRARY.segment_lengths[3].tolist())))
-            for f in shot_figures(shot_truth(frames=3))]
+    figs = shot_figures(shot_truth(frames=3))
+    if lengths:
+        figs = [replace(f, segment_lengths=dict(zip(SEGMENT_NAMES, LIBRARY.segment_lengths[3].tolist())))
+                for f in figs]
     alone = [reconstruct(fig, LIBRARY, feet_on_floor=feet) for fig in figs]
     fresh = [_tables(fig, LIBRARY, top_k=10, options=Options()) for fig in figs]
     again = [_tables(fig, LIBRARY, first.pool, top_k=10, options=Options()) for fig, first in zip(figs, fresh)]

@@ -121,9 +121,8 @@ class _Pivotal:
 
 @dataclass
 class _Frame:
-    """A frame solved in sequence mode, with what the later frames and passes reuse of its solve."""
+    """A frame solved in sequence mode, with what the sign track reuses of its solve."""
     result: Result
-    pool: np.ndarray            # as _Pivotal's
     references: np.ndarray      # (K, 14, 3) the postures its depths were weighed with
     weights: np.ndarray         # (K,)
 
@@ -143,6 +142,7 @@ def _tables(fig: Figure, library, pool=None, *, top_k: int, options: Options) ->
 
 
 def _pivot(first: _Pivotal, library, *, top_k: int, options: Options) -> _Pivotal:
+    """reconstruct()'s pivotal step for a frame of _tables'."""
     t0 = time.perf_counter()
     first.pivot = pivotal_posture(first.fig, library, first.plane, first.root_direction, first.pool, top_k, options)
     first.timings_ms["retrieve"] = first.timings_ms["tables"] + (time.perf_counter() - t0) * 1e3
@@ -166,9 +166,10 @@ def _pivots(firsts: list, library, *, top_k: int, options: Options) -> list:
         for _ in range(0 if options.proportions is None else options.proportions.rounds):
             again = [n for n, (_, _, _, known) in enumerate(rows) if not known.all()]
             for n in again:
-                (first, lengths, _, known), fit, fig = rows[n], fits[n], rows[n][0].fig
-                scale = refit_scale(fit, first.plane, fig.visible, rr.fit_on, fig.confidence)
-                rows[n][1] = estimate(first.plane, fig.visible, lengths, known, scale, fit.joints, fit.weights,
+                (first, lengths, _, known), fit = rows[n], fits[n]
+                plane, fig = first.plane, first.fig
+                scale = refit_scale(fit, plane, fig.visible, rr.fit_on, fig.confidence)
+                rows[n][1] = estimate(plane, fig.visible, lengths, known, scale, fit.joints, fit.weights,
                                       fig.person_height is not None, options.proportions, fig.confidence)
             refits = _rerank_rows(library, [rows[n] for n in again], [fits[n].postures for n in again],
                                   [replace(rr, keep=len(fits[n].postures)) for n in again])
@@ -212,8 +213,8 @@ def _solved(first: _Pivotal, library, *, feet_on_floor, options: Options) -> _Fr
     result = _finite(_result(fig, library, first.alpha, first.voting, pivot, solve, solved.physical({}), joints,
                              floor, [], timings, options))
     if isinstance(result, str) or pivot.fit is None:
-        return result if isinstance(result, str) else _Frame(result, first.pool, pivot.joints[None], np.ones(1))
-    return _Frame(result, first.pool, pivot.fit.joints, pivot.fit.weights)
+        return result if isinstance(result, str) else _Frame(result, pivot.joints[None], np.ones(1))
+    return _Frame(result, pivot.fit.joints, pivot.fit.weights)
 
 
 def _sized(first, library, *, feet_on_floor, options: Options):
@@ -319,10 +320,9 @@ def shot_lengths(figures: list, own: np.ndarray, scales: np.ndarray, percentile:
 
     A frame's lengths vary in size with the frame's scale, so each segment's share of the standing
     height is taken (the median over the frames, both sides of a mirror pair together) at the
-    median height. A segment seen at its full length
-    in some frames shows it there: a high percentile (not the maximum, which the labelling noise
-    biases) of its image length over the frame's scale bounds its length from below. Lengths the
-    figures give are kept.
+    median height. A segment seen at its full length in some frames shows it there: a high
+    percentile (not the maximum, which the labelling noise biases) of its image length over the
+    frame's scale bounds its length from below. Lengths the figures give are kept.
     """
     height = np.array([standing_height(l) for l in own])                         # (F,)
     size = float(np.median(height))

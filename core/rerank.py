@@ -96,27 +96,34 @@ def pair_confidence(confidence) -> np.ndarray:
     return np.minimum(confidence[a], confidence[b])
 
 
-def _basis_moments(library, cand, lengths, girdle_scale, points, visible, confidence=None):
+def _basis_moments(library, cand, lengths, girdle_scale, points, visible, confidence=None, shared=None):
     """_moments of the segment and girdle vectors (no shift), straight from the gathered fit
     basis: each sum is a product with a 13-vector that holds the figure's vectors and lengths
     (0 for a pair not seen), so no per-candidate vectors are formed. float32, as the basis.
-    A pair's terms are weighed by its confidence c: sum c |s R q - f|^2."""
+    A pair's terms are weighed by its confidence c: sum c |s R q - f|^2. shared: a dict that
+    keeps the gathered basis and the squares' sums (no figure's vectors in them) for figures with
+    the same candidates and weights (a shot's neighbouring frames)."""
     seen = _seen(visible)
     a, b = np.array(FIT_PAIRS).T
     c = pair_confidence(confidence)
     f = np.where(seen[:, None], points[b] - points[a], 0.0)
     w = np.where(seen, np.concatenate([np.full(len(GIRDLE_JOINTS), girdle_scale), lengths]), 0.0)
-    g = np.take(library.fit_basis, cand, axis=0)                  # (n, 13, 3)
-    n, v = len(cand), len(FIT_PAIRS)
-    linear = np.zeros((v, 3, 3), dtype=np.float32)                # -> x . f_u, z . f_u, y . f_v
+    w2 = (c * (w * w)).astype(np.float32)
+    key = None if shared is None else (cand.tobytes(), w2.tobytes())
+    found = None if shared is None else shared.get(key)
+    if found is None:
+        g = np.take(library.fit_basis, cand, axis=0)              # (n, 13, 3)
+        square = np.zeros((len(FIT_PAIRS), 3, 3), dtype=np.float32)   # -> |x|^2, |y|^2, |z|^2
+        square[:, 0, 0], square[:, 1, 1], square[:, 2, 2] = w2, w2, w2
+        s_xx, s_yy, s_zz = square.reshape(-1, 3).T @ (g * g).reshape(len(cand), -1).T
+        found = g, s_xx, s_yy, s_zz, (g[..., 0] * g[..., 2]) @ w2
+        if shared is not None:
+            shared[key] = found
+    g, s_xx, s_yy, s_zz, s_xz = found
+    linear = np.zeros((len(FIT_PAIRS), 3, 3), dtype=np.float32)   # -> x . f_u, z . f_u, y . f_v
     cw = c * w
     linear[:, 0, 0], linear[:, 2, 1], linear[:, 1, 2] = cw * f[:, 0], cw * f[:, 0], cw * f[:, 1]
-    a_x, a_z, a_y = linear.reshape(-1, 3).T @ g.reshape(n, -1).T      # rows: contiguous
-    w2 = (c * (w * w)).astype(np.float32)
-    square = np.zeros((v, 3, 3), dtype=np.float32)                # -> |x|^2, |y|^2, |z|^2
-    square[:, 0, 0], square[:, 1, 1], square[:, 2, 2] = w2, w2, w2
-    s_xx, s_yy, s_zz = square.reshape(-1, 3).T @ (g * g).reshape(n, -1).T
-    s_xz = (g[..., 0] * g[..., 2]) @ w2
+    a_x, a_z, a_y = linear.reshape(-1, 3).T @ g.reshape(len(cand), -1).T      # rows: contiguous
     return a_x, a_z, a_y, s_xx, s_xz, s_zz, s_yy, float((c[:, None] * f ** 2).sum())
 
 
@@ -157,7 +164,8 @@ def rerank_figures(library, figures: list, opts: RerankOptions = RerankOptions()
     """rerank() of several figures, each (candidates, points, visible, k, lengths, girdle_scale,
     confidence): the same Fits, with the kept fits of all of them polished and rebuilt together
     (numpy is slow on short arrays)."""
-    turned = [_turned(library, *figure[:6], opts, figure[6]) for figure in figures]
+    shared = {}
+    turned = [_turned(library, *figure[:6], opts, figure[6], shared) for figure in figures]
     postures = np.concatenate([p for p, _, _ in turned])          # each figure's kept, one after another
     spans = np.diff(np.cumsum([0] + [len(p) for p, _, _ in turned]))
     figure_of = np.repeat(np.arange(len(figures)), spans)
@@ -188,14 +196,15 @@ def rerank_figures(library, figures: list, opts: RerankOptions = RerankOptions()
             for n in (figure_of == f for f in range(len(figures)))]
 
 
-def _turned(library, candidates, points, visible, k, lengths, girdle_scale, opts: RerankOptions, confidence):
+def _turned(library, candidates, points, visible, k, lengths, girdle_scale, opts: RerankOptions, confidence,
+            shared=None):
     """A figure's fits on the turn grid, refined by a parabola: the `keep` best (their postures,
-    their moments in float64, (their turns, the grid's step))."""
+    their moments in float64, (their turns, the grid's step)). shared: as _basis_moments'."""
     cand = np.asarray(candidates[: opts.pool])
     if opts.fit_on == "joints":
         moments = _moments(*_vectors(library, cand, lengths, girdle_scale, points, visible), True)
     else:
-        moments = _basis_moments(library, cand, lengths, girdle_scale, points, visible, confidence)
+        moments = _basis_moments(library, cand, lengths, girdle_scale, points, visible, confidence, shared)
     half = np.radians(opts.turn_deg)
     thetas = view_angle(k) + np.linspace(-half, half, opts.turn_steps)
     residual, _ = _fit(moments, thetas[:, None])                 # (T, n)

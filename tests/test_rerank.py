@@ -58,16 +58,22 @@ def test_best_keeps_ties_in_posture_order():
 
 
 def test_figures_reranked_together_are_fitted_as_each_alone():
-    """rerank_figures polishes and rebuilds several figures' fits at once: each Fit is rerank()'s."""
+    """rerank_figures fits several figures at once (the kept fits polished and rebuilt together, the
+    sums that need no figure shared by figures of the same candidates and weights): each Fit is
+    rerank()'s."""
     rng = np.random.default_rng(5)
     figures = []
     for n, k in enumerate((1, 4, 4, 7)):
         truth = LIBRARY.joints[10 * n + 3].astype(np.float64) @ view_rotation(view_angle(k) + 0.1 * n).T
+        points = truth[:, :2] * 200 + rng.normal(0, 2, (14, 2))
+        if n == 2:                                       # figure 1's candidates, lengths and weights
+            figures.append((figures[1][0], points, *figures[1][2:]))
+            continue
         visible = np.ones(14, dtype=bool)
         visible[[4, 13][: n % 3]] = False
         lengths = LENGTHS * (1.0 + 0.05 * n)             # the figures' own lengths: rebuilt apart
-        figures.append((rng.permutation(len(LIBRARY))[:200], truth[:, :2] * 200 + rng.normal(0, 2, (14, 2)),
-                        visible, k, lengths if n != 2 else figures[1][4], 1.0 + 0.1 * n, rng.uniform(0.5, 1, 14)))
+        figures.append((rng.permutation(len(LIBRARY))[:200], points, visible, k, lengths, 1.0 + 0.1 * n,
+                        rng.uniform(0.5, 1, 14)))
     together = rerank_figures(LIBRARY, figures, RerankOptions(keep=8))
     for figure, fit in zip(figures, together):
         alone = rerank(LIBRARY, *figure[:6], RerankOptions(keep=8), figure[6])

@@ -81,7 +81,7 @@ def _fit(moments, thetas):
         norm = xx - 2 * xz + zz + cp * cp * s_yy - 2 * cp * sp * (s_xy * s + s_yz * c) + \
             sp * sp * (s_xx * (s * s) + 2 * s_xz * (s * c) + s_zz * (c * c))
     scale = cross / np.maximum(norm, 1e-12)
-    return (total - scale * cross) / max(total, 1e-12), scale
+    return (total - scale * cross) / np.maximum(total, 1e-12), scale
 
 
 FIT_PAIRS = [(J[a], J[b]) for a, b in GIRDLE_JOINTS] + list(zip(SEGMENT_PARENT.tolist(), SEGMENT_CHILD.tolist()))
@@ -105,28 +105,36 @@ def pair_confidence(confidence) -> np.ndarray:
     return np.minimum(confidence[a], confidence[b])
 
 
-def _basis_moments(library, cand, lengths, girdle_scale, points, visible, confidence=None, pitch=0.0):
+def _basis_moments(library, cand, lengths, girdle_scale, points, visible, confidence=None, shared=None,
+                   pitch=0.0):
     """_moments of the segment and girdle vectors (no shift), straight from the gathered fit
     basis: each sum is a product with a 13-vector that holds the figure's vectors and lengths
     (0 for a pair not seen), so no per-candidate vectors are formed. float32, as the basis.
-    A pair's terms are weighed by its confidence c: sum c |s R q - f|^2. A camera pitched by
-    `pitch` radians needs four sums more, and the pitch, at the end (see _fit)."""
+    A pair's terms are weighed by its confidence c: sum c |s R q - f|^2. shared: a dict that
+    keeps the gathered basis and the squares' sums (no figure's vectors in them) for figures with
+    the same candidates and weights (a shot's neighbouring frames). A camera pitched by `pitch`
+    radians needs four sums more, and the pitch, at the end (see _fit)."""
     seen = _seen(visible)
     a, b = np.array(FIT_PAIRS).T
     c = pair_confidence(confidence)
     f = np.where(seen[:, None], points[b] - points[a], 0.0)
     w = np.where(seen, np.concatenate([np.full(len(GIRDLE_JOINTS), girdle_scale), lengths]), 0.0)
-    g = np.take(library.fit_basis, cand, axis=0)                  # (n, 13, 3)
-    n, v = len(cand), len(FIT_PAIRS)
-    linear = np.zeros((v, 3, 3), dtype=np.float32)                # -> x . f_u, z . f_u, y . f_v
+    w2 = (c * (w * w)).astype(np.float32)
+    key = None if shared is None else (cand.tobytes(), w2.tobytes())
+    found = None if shared is None else shared.get(key)
+    if found is None:
+        g = np.take(library.fit_basis, cand, axis=0)              # (n, 13, 3)
+        square = np.zeros((len(FIT_PAIRS), 3, 3), dtype=np.float32)   # -> |x|^2, |y|^2, |z|^2
+        square[:, 0, 0], square[:, 1, 1], square[:, 2, 2] = w2, w2, w2
+        s_xx, s_yy, s_zz = square.reshape(-1, 3).T @ (g * g).reshape(len(cand), -1).T
+        found = g, s_xx, s_yy, s_zz, (g[..., 0] * g[..., 2]) @ w2
+        if shared is not None:
+            shared[key] = found
+    g, s_xx, s_yy, s_zz, s_xz = found
+    linear = np.zeros((len(FIT_PAIRS), 3, 3), dtype=np.float32)   # -> x . f_u, z . f_u, y . f_v
     cw = c * w
     linear[:, 0, 0], linear[:, 2, 1], linear[:, 1, 2] = cw * f[:, 0], cw * f[:, 0], cw * f[:, 1]
-    a_x, a_z, a_y = linear.reshape(-1, 3).T @ g.reshape(n, -1).T      # rows: contiguous
-    w2 = (c * (w * w)).astype(np.float32)
-    square = np.zeros((v, 3, 3), dtype=np.float32)                # -> |x|^2, |y|^2, |z|^2
-    square[:, 0, 0], square[:, 1, 1], square[:, 2, 2] = w2, w2, w2
-    s_xx, s_yy, s_zz = square.reshape(-1, 3).T @ (g * g).reshape(n, -1).T
-    s_xz = (g[..., 0] * g[..., 2]) @ w2
+    a_x, a_z, a_y = linear.reshape(-1, 3).T @ g.reshape(len(cand), -1).T      # rows: contiguous
     level = a_x, a_z, a_y, s_xx, s_xz, s_zz, s_yy, float((c[:, None] * f ** 2).sum())
     if pitch == 0.0:
         return level
@@ -166,11 +174,62 @@ def rerank(library, candidates: np.ndarray, points: np.ndarray, visible: np.ndar
     """Fit every candidate to the figure's image-plane points (14, 2) and rank them by residual;
     confidence (14,) weighs the joints' vectors (None: all 1). pitch: the camera's, in radians
     (core.pitch; fit_on="segments" only), which the fits are seen by and the joints turned to."""
+    return rerank_figures(library, [(candidates, points, visible, k, lengths, girdle_scale, confidence, pitch)],
+                          opts)[0]
+
+
+def rerank_figures(library, figures: list, opts: RerankOptions = RerankOptions()) -> list:
+    """rerank() of several figures, each (candidates, points, visible, k, lengths, girdle_scale,
+    confidence[, pitch]): the same Fits, with the kept fits of all of them polished and rebuilt
+    together (numpy is slow on short arrays)."""
+    shared = {}
+    pitch = [float(figure[7]) if len(figure) > 7 else 0.0 for figure in figures]
+    turned = [_turned(library, *figure[:6], opts, figure[6], shared, p) for figure, p in zip(figures, pitch)]
+    if len({len(moments) for _, moments, _ in turned}) > 1:     # level and pitched together: all pitched
+        turned = [(p, m if len(m) > 8 else m + tuple(np.zeros(len(p)) for _ in range(5)), t) for p, m, t in turned]
+    postures = np.concatenate([p for p, _, _ in turned])          # each figure's kept, one after another
+    spans = np.diff(np.cumsum([0] + [len(p) for p, _, _ in turned]))
+    figure_of = np.repeat(np.arange(len(figures)), spans)
+    kept = tuple(np.concatenate(m) for m in zip(*(moments for _, moments, _ in turned)))
+    t = np.concatenate([theta for _, _, (theta, _) in turned])
+    h = np.concatenate([np.full(len(theta), step / 2) for _, _, (theta, step) in turned])
+    # the kept ones: a few more parabola steps on shrinking brackets make the turn exact
+    for _ in range(opts.turn_polish):
+        r = _fit(kept, t + np.stack([-h, np.zeros(len(h)), h]))[0]
+        t = t + _parabola(r[0], r[1], r[2]) * h
+        h /= 4
+    res, sc = (a[0] for a in _fit(kept, t[None]))
+    rows = np.lexsort((postures, res, figure_of))              # each figure's by residual, ties to the lower number
+    postures, figure_of, t, res, sc = postures[rows], figure_of[rows], t[rows], res[rows], sc[rows]
+    # the kept candidates, rebuilt with the figure's lengths, in their own camera frames
+    girdle = np.array([float(f[5]) for f in figures])[figure_of]
+    b = np.empty((len(postures), 14, 3))
+    by_lengths = {}
+    for n, figure in enumerate(figures):
+        by_lengths.setdefault(np.asarray(figure[4], dtype=np.float64).tobytes(), []).append(n)
+    for lengths, members in by_lengths.items():
+        mine = np.isin(figure_of, members)
+        b[mine] = rebuild(library.joints[postures[mine]], library.unit_vectors[postures[mine]].astype(np.float64),
+                          np.frombuffer(lengths), girdle[mine])
+    rot_c, rot_s = np.cos(t)[:, None], np.sin(t)[:, None]
+    cam = np.stack([b[..., 0] * rot_c - b[..., 2] * rot_s, b[..., 1], b[..., 0] * rot_s + b[..., 2] * rot_c], -1)
+    if any(pitch):           # and seen by the pitched camera (core.pitch.turned)
+        p = np.array(pitch)[figure_of][:, None]
+        cp, sp = np.cos(p), np.sin(p)
+        cam = np.stack([cam[..., 0], cp * cam[..., 1] - sp * cam[..., 2], sp * cam[..., 1] + cp * cam[..., 2]], -1)
+    return [Fit(postures[n], t[n], sc[n], res[n], cam[n], _weights(res[n], opts.temperature))
+            for n in (figure_of == f for f in range(len(figures)))]
+
+
+def _turned(library, candidates, points, visible, k, lengths, girdle_scale, opts: RerankOptions, confidence,
+            shared=None, pitch=0.0):
+    """A figure's fits on the turn grid, refined by a parabola: the `keep` best (their postures,
+    their moments in float64, (their turns, the grid's step)). shared, pitch: as _basis_moments'."""
     cand = np.asarray(candidates[: opts.pool])
     if opts.fit_on == "joints":
         moments = _moments(*_vectors(library, cand, lengths, girdle_scale, points, visible), True)
     else:
-        moments = _basis_moments(library, cand, lengths, girdle_scale, points, visible, confidence, pitch)
+        moments = _basis_moments(library, cand, lengths, girdle_scale, points, visible, confidence, shared, pitch)
     half = np.radians(opts.turn_deg)
     thetas = view_angle(k) + np.linspace(-half, half, opts.turn_steps)
     residual, _ = _fit(moments, thetas[:, None])                 # (T, n)
@@ -184,25 +243,9 @@ def rerank(library, candidates: np.ndarray, points: np.ndarray, visible: np.ndar
     near_moments = tuple(m[near] if isinstance(m, np.ndarray) else m for m in moments)
     best = _best(_fit(near_moments, theta[None])[0][0], cand[near], opts.keep)
     order, theta = near[best], theta[best]
-    # the kept ones: a few more parabola steps on shrinking brackets make the turn exact
-    kept = tuple(m[order].astype(np.float64) if isinstance(m, np.ndarray) else m for m in moments)
-    t, h = theta, step / 2
-    for _ in range(opts.turn_polish):
-        r = _fit(kept, t + np.array([-h, 0.0, h])[:, None])[0]
-        t = t + _parabola(r[0], r[1], r[2]) * h
-        h /= 4
-    res_k, sc_k = (a[0] for a in _fit(kept, t[None]))
-    again = np.lexsort((cand[order], res_k))
-    order, t, res_k, sc_k = order[again], t[again], res_k[again], sc_k[again]
-    # the kept candidates, rebuilt with the figure's lengths, in their own camera frames
-    b = rebuild(library.joints[cand[order]], library.unit_vectors[cand[order]].astype(np.float64), lengths,
-                np.full(len(order), girdle_scale))
-    rot_c, rot_s = np.cos(t)[:, None], np.sin(t)[:, None]
-    cam = np.stack([b[..., 0] * rot_c - b[..., 2] * rot_s, b[..., 1], b[..., 0] * rot_s + b[..., 2] * rot_c], -1)
-    if len(moments) > 8:
-        cp, sp = np.cos(pitch), np.sin(pitch)
-        cam = np.stack([cam[..., 0], cp * cam[..., 1] - sp * cam[..., 2], sp * cam[..., 1] + cp * cam[..., 2]], -1)
-    return Fit(cand[order], t, sc_k, res_k, cam, _weights(res_k, opts.temperature))
+    kept = tuple(m[order].astype(np.float64) if isinstance(m, np.ndarray) else np.full(len(order), m)
+                 for m in moments)
+    return cand[order], kept, (theta, step)
 
 
 def refit_scale(fit: Fit, points: np.ndarray, visible: np.ndarray, on: str = "segments", confidence=None) -> float:

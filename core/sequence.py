@@ -14,8 +14,9 @@ given as a str is a frame whose file could not be read (its message is passed th
 
 Sequence mode solves the shot in three passes over its frames:
 
-1. frames spread over the shot (SequenceOptions.length_frames of them) as `reconstruct` does:
-   each one's estimate of the person's lengths (core.proportions) and its scale;
+1. frames spread over the shot (SequenceOptions.length_frames of them) as `reconstruct` does, to
+   the pivotal step: each one's estimate of the person's lengths (core.proportions) and its scale
+   (the re-ranked fits');
 2. every frame with ONE set of segment lengths for the shot (shot_lengths: each segment's median
    share of the standing height over those frames, never shorter than a high percentile of its
    image length over the scale, which bounds it from below) and one root direction track
@@ -29,6 +30,14 @@ Sequence mode solves the shot in three passes over its frames:
    (reconstructed segments look flat far more often than they are). A segment whose sign the
    path changes keeps its lean, mirrored in depth, as core.physical forces a sign (with_signs).
 
+A frame is solved by reconstruct()'s own steps (_tables, _pivots, _solved: reconstruct's result),
+which keep what is reused rather than computed again (issue 10's throughput): the tables'
+shortlist (the lengths do not change it), which a frame of pass 2 takes from a frame within
+SequenceOptions.pool_reach at the same root direction (2 frames cost no accuracy on DEV: the
+re-ranking, not the tables, orders the candidates); the references (the sign path's). Frames
+are re-ranked together (_pivots, core.rerank.rerank_figures: the same fits), pass 1's all at once,
+pass 2's _TOGETHER at a time.
+
 Then the postures become rotations of one skeleton (core.skeleton: the shot's lengths, one shape
 of the girdles), smoothed over neighbouring frames by a Gaussian of SequenceOptions.smoothing
 frames (rotations and directions, never positions, so bone lengths stay), and feet go on the
@@ -39,6 +48,7 @@ Parameters were chosen on the DEV split's clips (benchmarks/splits.py) with the 
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -49,14 +59,17 @@ from .body import (GIRDLE_JOINTS, JOINT_INDEX as J, N_VIEWS, SEGMENT_CHILD, SEGM
 from .errors import BadInput
 from .figure import Figure
 from .limits import segment_within_limits
-from .proportions import GROUP_OF, standing_height
-from .reconstruct import Options, Result, figure_angles, reconstruct, segment_lengths_for
-from .rerank import rerank
+from .proportions import GROUP_OF, estimate, standing_height
+from .reconstruct import (Options, Pivot, Result, Solve, _check, _fitted_pivot, _result, _Solved, figure_angles,
+                          pivotal_posture, reconstruct, retrieve_candidates, seen_with_confidence,
+                          segment_lengths_for)
+from .rerank import refit_scale, rerank_figures
 from .retrieval import retrieve
-from .skeleton import Skeleton, bone_lengths, smooth
+from .skeleton import Skeleton, smooth
 
 SKIPPED = "skipped: the frame has no markers"
 INTERNAL = "internal error"
+_TOGETHER = 16      # pass 2's frames re-ranked together (a caller's progress and cancel wait for them)
 
 
 @dataclass(frozen=True)
@@ -70,6 +83,7 @@ class SequenceOptions:
     sign_change: float = 1.0        # ... plus this for any change (a flat frame does not make it free)
     sign_limits: float = 3.0        # cost of a depth sign that breaks the segment's joint limit
     view_switch: float = 3.0        # "auto" root direction: cost of a change, per 45 degrees (table score units)
+    pool_reach: int = 2             # a frame re-ranks the shortlist of a frame this near (same view), if any
 
 
 def _failure(exc: Exception) -> str:
@@ -77,16 +91,140 @@ def _failure(exc: Exception) -> str:
 
 
 def _solve_one(solve, *args, **kwargs):
-    """A frame's Result, or the str saying why it has none (a bad figure, or our failure)."""
+    """A frame's solve(...), or the str saying why it has none (a bad figure, or our failure)."""
     try:
-        result = solve(*args, **kwargs)
+        return solve(*args, **kwargs)
     except BadInput as exc:
         return exc.problem
     except Exception as exc:    # a bug of ours: that frame's failure, the shot goes on
         return _failure(exc)
+
+
+def _finite(result: Result):
     if not (np.isfinite(result.joints3d).all() and np.isfinite(result.scale)):
         return f"{INTERNAL}: the reconstruction is not finite"
     return result
+
+
+@dataclass
+class _Pivotal:
+    """A frame up to its pivotal step, as reconstruct() solves it (core.reconstruct)."""
+    fig: Figure                 # with its joints of confidence 0 hidden
+    plane: np.ndarray
+    alpha: np.ndarray
+    voting: np.ndarray
+    root_direction: int
+    pool: np.ndarray            # the candidates re-ranked (the tables' shortlist at that root direction)
+    timings_ms: dict            # "tables", then "retrieve" (to the pivotal posture), as reconstruct's
+    pivot: Pivot | None = None
+
+
+@dataclass
+class _Frame:
+    """A frame solved in sequence mode, with what the sign track reuses of its solve."""
+    result: Result
+    references: np.ndarray      # (K, 14, 3) the postures its depths were weighed with
+    weights: np.ndarray         # (K,)
+
+
+def _tables(fig: Figure, library, pool=None, *, top_k: int, options: Options) -> _Pivotal:
+    """reconstruct()'s steps to the pivotal one; pool: the candidates to re-rank at the figure's
+    root direction (None: the tables' shortlist)."""
+    _check(library, None, None)
+    fig = seen_with_confidence(fig)
+    t0 = time.perf_counter()
+    plane, alpha, voting = figure_angles(fig)
+    if pool is None:
+        k, pool = retrieve_candidates(fig, library, alpha, voting, top_k, options)
+    else:
+        k = fig.root_direction
+    return _Pivotal(fig, plane, alpha, voting, k, pool, {"tables": (time.perf_counter() - t0) * 1e3})
+
+
+def _pivot(first: _Pivotal, library, *, top_k: int, options: Options) -> _Pivotal:
+    """reconstruct()'s pivotal step for a frame of _tables'."""
+    t0 = time.perf_counter()
+    first.pivot = pivotal_posture(first.fig, library, first.plane, first.root_direction, first.pool, top_k, options)
+    first.timings_ms["retrieve"] = first.timings_ms["tables"] + (time.perf_counter() - t0) * 1e3
+    return first
+
+
+def _pivots(firsts: list, library, *, top_k: int, options: Options) -> list:
+    """_pivot() of several frames (_tables' outcomes), each a _Pivotal or the str saying why it has
+    none, with the re-ranking's rounds (core.reconstruct._fitted_references': the fits, then the
+    lengths estimated with them and the kept fits again at those) done for all of them together
+    (core.rerank.rerank_figures, the same fits)."""
+    if options.rerank is None:
+        return [first if isinstance(first, str) else _solve_one(_pivot, first, library, top_k=top_k, options=options)
+                for first in firsts]
+    t0 = time.perf_counter()
+    rr = options.rerank
+    rows = [[first, *segment_lengths_for(first.fig, library.segment_lengths[int(first.pool[0])], options.proportions)]
+            for first in firsts if isinstance(first, _Pivotal)]
+    try:
+        fits = _rerank_rows(library, rows, [first.pool for first, *_ in rows], [rr] * len(rows))
+        for _ in range(0 if options.proportions is None else options.proportions.rounds):
+            again = [n for n, (_, _, _, known) in enumerate(rows) if not known.all()]
+            for n in again:
+                (first, lengths, _, known), fit = rows[n], fits[n]
+                plane, fig = first.plane, first.fig
+                scale = refit_scale(fit, plane, fig.visible, rr.fit_on, fig.confidence)
+                rows[n][1] = estimate(plane, fig.visible, lengths, known, scale, fit.joints, fit.weights,
+                                      fig.person_height is not None, options.proportions, fig.confidence)
+            refits = _rerank_rows(library, [rows[n] for n in again], [fits[n].postures for n in again],
+                                  [replace(rr, keep=len(fits[n].postures)) for n in again])
+            for n, fit in zip(again, refits):
+                fits[n] = fit
+    except Exception:               # a bug of ours: each frame on its own, to fail alone
+        return [first if isinstance(first, str) else _solve_one(_pivot, first, library, top_k=top_k, options=options)
+                for first in firsts]
+    share = (time.perf_counter() - t0) * 1e3 / max(len(rows), 1)
+    for (first, lengths, girdle_scale, _), fit in zip(rows, fits):
+        first.pivot = _fitted_pivot(first.root_direction, fit.postures[:top_k].tolist(), int(first.pool[0]), lengths,
+                                    girdle_scale, fit, options)
+        first.timings_ms["retrieve"] = first.timings_ms["tables"] + share
+    return firsts
+
+
+def _rerank_rows(library, rows: list, candidates: list, opts: list) -> list:
+    """The Fits of _pivots' rows [first, lengths, girdle scale, known] with these candidates and
+    options, one rerank_figures per distinct options."""
+    fits = [None] * len(rows)
+    for o in set(opts):
+        mine = [n for n, x in enumerate(opts) if x == o]
+        together = rerank_figures(library, [(candidates[n], rows[n][0].plane, rows[n][0].fig.visible,
+                                             rows[n][0].root_direction, rows[n][1], rows[n][2],
+                                             rows[n][0].fig.confidence) for n in mine], o)
+        for n, fit in zip(mine, together):
+            fits[n] = fit
+    return fits
+
+
+def _solved(first: _Pivotal, library, *, feet_on_floor, options: Options) -> _Frame:
+    """reconstruct()'s steps after the pivotal one."""
+    fig, pivot = first.fig, first.pivot
+    solve = Solve(first.root_direction, pivot.proportions,
+                  () if pivot.fit is None else tuple(pivot.fit.postures.tolist()), pivot.pivotal, {})
+    t1 = time.perf_counter()
+    solved = _Solved(fig, first.plane, pivot, fig.feet_on_floor if feet_on_floor is None else feet_on_floor,
+                     options)
+    joints, floor = solved.final({})
+    timings = {**first.timings_ms, "reconstruct": (time.perf_counter() - t1) * 1e3}
+    result = _finite(_result(fig, library, first.alpha, first.voting, pivot, solve, solved.physical({}), joints,
+                             floor, [], timings, options))
+    if isinstance(result, str) or pivot.fit is None:
+        return result if isinstance(result, str) else _Frame(result, pivot.joints[None], np.ones(1))
+    return _Frame(result, pivot.fit.joints, pivot.fit.weights)
+
+
+def _sized(first, library, *, feet_on_floor, options: Options):
+    """Pass 1's frame from its pivotal step (a _Pivotal, which estimates the person's lengths, or the
+    str saying why it has none): (it, its scale s), or the str. s is the fits' (undoing the
+    perspective refits it, within about a percent), or where they see no size the whole solve's."""
+    if isinstance(first, str) or first.pivot.scale is not None:
+        return first if isinstance(first, str) else (first, first.pivot.scale)
+    whole = _solve_one(_solved, first, library, feet_on_floor=feet_on_floor, options=options)
+    return whole if isinstance(whole, str) else (first, whole.result.scale)
 
 
 def solve_shot(figures, library, *, top_k: int = 10, feet_on_floor: bool | None = None,
@@ -98,41 +236,59 @@ def solve_shot(figures, library, *, top_k: int = 10, feet_on_floor: bool | None 
         for step, i in enumerate(valid):
             outcomes[i] = _solve_one(reconstruct, figures[i], library, top_k=top_k, feet_on_floor=feet_on_floor,
                                      options=options)
+            if isinstance(outcomes[i], Result):
+                outcomes[i] = _finite(outcomes[i])
             yield step + 1, len(valid)
         return outcomes
-    # pass 1 on frames spread over the shot (the person's lengths need no more); should they all
-    # fail, on the others until one does not
+    # pass 1 on frames spread over the shot (the person's lengths need no more), re-ranked together;
+    # should they all fail, on the others one at a time until one does not
     every = max(1, -(-len(valid) // sequence.length_frames))
     sample = valid[::every]
     rest = sorted(set(valid) - set(sample))
     total = len(sample) + 2 * len(valid)
-    first = []
-    for step, i in enumerate(sample + rest):
-        if step >= len(sample) and first:
+    first = {}
+    for batch in [sample] + [[i] for i in rest]:
+        if first:
             break
-        result = _solve_one(reconstruct, figures[i], library, top_k=top_k, feet_on_floor=feet_on_floor,
-                            options=options)
-        if isinstance(result, Result):
-            first.append((figures[i], result))
-        else:
-            outcomes[i] = result               # bad markers stay bad
-        yield min(step + 1, len(sample)), total
+        firsts = [_solve_one(_tables, figures[i], library, top_k=top_k, options=options) for i in batch]
+        for step, (i, pivotal) in enumerate(zip(batch, _pivots(firsts, library, top_k=top_k, options=options))):
+            sized = _sized(pivotal, library, feet_on_floor=feet_on_floor, options=options)
+            if isinstance(sized, str):
+                outcomes[i] = sized            # bad markers stay bad
+            else:
+                first[i] = sized
+            yield (step + 1 if batch is sample else len(sample)), total
     if not first:
         return outcomes
     good = [i for i in valid if outcomes[i] is None]
 
-    lengths = shot_lengths(*zip(*first), sequence.length_percentile)
+    lengths = shot_lengths([figures[i] for i in first], np.array([p.pivot.lengths for p, _ in first.values()]),
+                           np.array([s for _, s in first.values()]), sequence.length_percentile)
     views = root_direction_track(figures, good, library, options, sequence.view_switch)
     named = dict(zip(SEGMENT_NAMES, map(float, lengths)))
     shot = {i: replace(figures[i], segment_lengths=named, root_direction=views[i]) for i in good}
-    for step, i in enumerate(good):                                     # pass 2
-        outcomes[i] = _solve_one(reconstruct, shot[i], library, top_k=top_k, feet_on_floor=feet_on_floor,
-                                 options=options)
-        yield len(sample) + step + 1, total
+    # the frames whose own shortlist is known (the lengths do not change it), by their root direction
+    shortlists = {(i, p.root_direction): p.pool for i, (p, _) in first.items()}
+    solved = {}
+    for start in range(0, len(good), _TOGETHER):                        # pass 2
+        firsts = []
+        for i in good[start:start + _TOGETHER]:
+            near = [j for j in range(i - sequence.pool_reach, i + sequence.pool_reach + 1)
+                    if (j, views[i]) in shortlists]
+            pool = shortlists[min(near, key=lambda j: abs(j - i)), views[i]] if near else None
+            firsts.append(_solve_one(_tables, shot[i], library, pool, top_k=top_k, options=options))
+            if pool is None and isinstance(firsts[-1], _Pivotal):
+                shortlists[i, views[i]] = firsts[-1].pool
+        for step, (i, first) in enumerate(zip(good[start:], _pivots(firsts, library, top_k=top_k, options=options)),
+                                          start=start):
+            solved[i] = first if isinstance(first, str) else \
+                _solve_one(_solved, first, library, feet_on_floor=feet_on_floor, options=options)
+            outcomes[i] = solved[i].result if isinstance(solved[i], _Frame) else solved[i]
+            yield len(sample) + step + 1, total
     good = [i for i in good if isinstance(outcomes[i], Result)]
     if not good:
         return outcomes
-    signs = depth_sign_track([shot[i] for i in good], [outcomes[i] for i in good], library, options, sequence)
+    signs = depth_sign_track([solved[i] for i in good], options, sequence)
     for step, (i, forced) in enumerate(zip(good, signs)):              # pass 3
         outcomes[i] = with_signs(outcomes[i], forced)
         yield len(sample) + len(valid) + step + 1, total
@@ -158,23 +314,22 @@ def reconstruct_sequence(figures: list[Figure | str], library, *, progress=None,
 
 # ---------------------------------------------------------------- the shot's person and views
 
-def shot_lengths(figures: list, results: list, percentile: float = 90.0) -> np.ndarray:
-    """One set of segment lengths (9,) for the person of a shot, from its frames' reconstructions.
+def shot_lengths(figures: list, own: np.ndarray, scales: np.ndarray, percentile: float = 90.0) -> np.ndarray:
+    """One set of segment lengths (9,) for the person of a shot, from its frames' own estimates
+    (F, 9) (core.proportions) at their scales s (F,).
 
-    A frame's lengths are its own estimate (core.proportions); their size varies with the frame's
-    scale, so each segment's share of the standing height is taken (the median over the frames,
-    both sides of a mirror pair together) at the median height. A segment seen at its full length
-    in some frames shows it there: a high percentile (not the maximum, which the labelling noise
-    biases) of its image length over the frame's scale bounds its length from below. Lengths the
-    figures give are kept.
+    A frame's lengths vary in size with the frame's scale, so each segment's share of the standing
+    height is taken (the median over the frames, both sides of a mirror pair together) at the
+    median height. A segment seen at its full length in some frames shows it there: a high
+    percentile (not the maximum, which the labelling noise biases) of its image length over the
+    frame's scale bounds its length from below. Lengths the figures give are kept.
     """
-    own = np.array([bone_lengths(r.joints3d) for r in results])                  # (F, 9)
     height = np.array([standing_height(l) for l in own])                         # (F,)
     size = float(np.median(height))
     share = own / height[:, None]
     points = np.array([pixels_to_plane(f.points) for f in figures])
     d = points[:, SEGMENT_CHILD] - points[:, SEGMENT_PARENT]
-    image = np.hypot(d[..., 0], d[..., 1]) / np.array([r.scale for r in results])[:, None] * (size / height)[:, None]
+    image = np.hypot(d[..., 0], d[..., 1]) / scales[:, None] * (size / height)[:, None]
     out = np.empty(len(SEGMENT_NAMES))
     for g in np.unique(GROUP_OF):
         members = GROUP_OF == g
@@ -232,23 +387,10 @@ def root_direction_track(figures: list, rows: list, library, options: Options, s
 
 # ---------------------------------------------------------------- depth signs
 
-def _references(fig: Figure, result: Result, library, options: Options):
-    """The references the frame's depths were weighed with: (K, 14, 3) postures, (K,) weights."""
-    if options.rerank is None or not result.solve.references:
-        return result.pivotal_joints3d[None], np.ones(1)
-    plane, _, _ = figure_angles(fig)
-    lengths, girdle_scale, _ = segment_lengths_for(fig, library.segment_lengths[result.solve.proportions],
-                                                   options.proportions)
-    refs = np.array(result.solve.references)
-    fit = rerank(library, refs, plane, fig.visible, result.root_direction, lengths, girdle_scale,
-                 replace(options.rerank, keep=len(refs)))
-    return fit.joints, fit.weights
-
-
-def depth_sign_track(figures: list, results: list, library, options: Options,
-                     sequence: SequenceOptions) -> list:
+def depth_sign_track(frames: list, options: Options, sequence: SequenceOptions) -> list:
     """Each frame's depth signs {segment: +1 or -1}, a best path per segment over the frames
-    (see the module's docstring). figures and results: the frames with a posture, in order."""
+    (see the module's docstring). frames: the _Frames with a posture, in order."""
+    results = [f.result for f in frames]
     joints = np.array([r.joints3d for r in results])                              # (F, 14, 3)
     vec = joints[:, SEGMENT_CHILD] - joints[:, SEGMENT_PARENT]                    # (F, 9, 3)
     length = np.linalg.norm(vec, axis=-1)
@@ -256,8 +398,8 @@ def depth_sign_track(figures: list, results: list, library, options: Options,
     share = depth / np.where(length > 0, length, 1.0)
     spread = options.physical.reference_spread * length                           # as core.physical's
     unary = np.zeros((len(results), len(SEGMENT_NAMES), 2))                       # signs (+1, -1)
-    for t, (fig, result) in enumerate(zip(figures, results)):
-        refs, weights = _references(fig, result, library, options)
+    for t, frame in enumerate(frames):
+        refs, weights = frame.references, frame.weights
         z_ref = refs[:, SEGMENT_CHILD, 2] - refs[:, SEGMENT_PARENT, 2]             # (K, 9)
         for s, sign in enumerate((1.0, -1.0)):
             fit = np.exp(-(sign * depth[t] - z_ref) ** 2 / (2 * spread[t] ** 2)) * weights[:, None]

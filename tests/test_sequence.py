@@ -7,7 +7,6 @@ projected with a little labelling noise.
 import json
 from dataclasses import replace
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -84,6 +83,46 @@ def test_per_frame_mode_is_reconstruct():
         alone = reconstruct(fig, LIBRARY)
         np.testing.assert_array_equal(outcome.joints3d, alone.joints3d)
         assert outcome.depth_signs == alone.depth_signs and outcome.pivotal == alone.pivotal
+
+
+@pytest.mark.parametrize("feet, lengths", [(False, False), (True, False), (False, True)])
+def test_a_frame_of_sequence_mode_is_solved_as_reconstruct_solves_it(feet, lengths):
+    """Sequence mode runs reconstruct()'s steps itself (to keep each frame's shortlist and
+    references, and to re-rank frames together, with the lengths' rounds where the figure lacks
+    them): the same result, given its own shortlist again too."""
+    from core.reconstruct import Options
+    from core.sequence import _pivots, _solved, _tables
+    figs = shot_figures(shot_truth(frames=3))
+    if lengths:
+        figs = [replace(f, segment_lengths=dict(zip(SEGMENT_NAMES, LIBRARY.segment_lengths[3].tolist())))
+                for f in figs]
+    alone = [reconstruct(fig, LIBRARY, feet_on_floor=feet) for fig in figs]
+    fresh = [_tables(fig, LIBRARY, top_k=10, options=Options()) for fig in figs]
+    again = [_tables(fig, LIBRARY, first.pool, top_k=10, options=Options()) for fig, first in zip(figs, fresh)]
+    for firsts in (fresh, again, fresh[1:2]):
+        for first in _pivots(firsts, LIBRARY, top_k=10, options=Options()):
+            frame = _solved(first, LIBRARY, feet_on_floor=feet, options=Options())
+            want = alone[figs.index(next(f for f in figs if f.name == first.fig.name))]
+            got = frame.result
+            np.testing.assert_array_equal(got.joints3d, want.joints3d)
+            assert (got.scale, got.floor, got.depth_signs, got.candidates, got.solve) == \
+                (want.scale, want.floor, want.depth_signs, want.candidates, want.solve)
+            np.testing.assert_array_equal(frame.references[0], want.pivotal_joints3d)
+            assert len(frame.references) == len(frame.weights) == len(want.solve.references)
+
+
+def test_frames_re_ranked_together_fail_alone(monkeypatch):
+    """Should re-ranking frames together fail (a bug of ours), each frame is re-ranked on its own:
+    the same shot."""
+    import core.sequence
+    figs = shot_figures(shot_truth(frames=6))
+    want = reconstruct_sequence(figs, LIBRARY)
+
+    def broken(*args, **kwargs):
+        raise FloatingPointError("a bug")
+    monkeypatch.setattr(core.sequence, "rerank_figures", broken)
+    for got, expected in zip(reconstruct_sequence(figs, LIBRARY), want):
+        np.testing.assert_array_equal(got.joints3d, expected.joints3d)
 
 
 def test_a_skipped_frame_and_an_unreadable_file_each_have_their_reason():
@@ -175,22 +214,24 @@ def test_shot_lengths_are_the_frames_shares_at_their_median_size_and_the_image_b
     figs = shot_figures(truth, noise=0.0)
     sizes = np.linspace(0.8, 1.2, 9)                  # each frame's own estimate at its own size
     body = LIBRARY.joints[3].astype(float)
-    results = [SimpleNamespace(joints3d=body * c, scale=300.0 / c) for c in sizes]
     own = bone_lengths(body)
+    estimates, scales = own * sizes[:, None], 300.0 / sizes
     pairs = np.array([own[[S[n], S[n.replace("left", "right")]]].mean() if "left" in n else
                       own[[S[n], S[n.replace("right", "left")]]].mean() if "right" in n else own[S[n]]
                       for n in SEGMENT_NAMES])
     # one length per mirror pair, the frames' shares at their median size
-    np.testing.assert_allclose(shot_lengths(figs, results, percentile=0.0), pairs * np.median(sizes), rtol=1e-9)
+    np.testing.assert_allclose(shot_lengths(figs, estimates, scales, percentile=0.0), pairs * np.median(sizes),
+                               rtol=1e-9)
     # a segment the image shows longer than its estimate is at least its high percentile there
     # (image length over the frame's scale, at the frame's size)
-    wide = [SimpleNamespace(joints3d=r.joints3d, scale=r.scale / 3) for r in results]
+    wide = scales / 3
     torso_px = np.array([np.linalg.norm(f.points[J["neck"]] - f.points[J["pelvis"]]) for f in figs])
-    seen = torso_px / np.array([r.scale for r in wide]) * np.median(sizes) / sizes
-    np.testing.assert_allclose(shot_lengths(figs, wide, percentile=90.0)[S["torso"]], np.percentile(seen, 90))
+    seen = torso_px / wide * np.median(sizes) / sizes
+    np.testing.assert_allclose(shot_lengths(figs, estimates, wide, percentile=90.0)[S["torso"]],
+                               np.percentile(seen, 90))
     # lengths the figures give are kept exactly
     given = [replace(f, segment_lengths={"torso": 0.61}) for f in figs]
-    assert shot_lengths(given, results)[S["torso"]] == 0.61
+    assert shot_lengths(given, estimates, scales)[S["torso"]] == 0.61
 
 
 # ------------------------------------------------------------------ the command line

@@ -214,18 +214,29 @@ def given_pitch(fig: Figure, options: Options) -> float | None:
     return pitch
 
 
-def camera_pitch(fig: Figure, plane, pivot: Pivot, options: Options) -> float:
-    """The camera's pitch in degrees (core.pitch): the most probable given the level camera's
-    references (level without them, or with Options.pitch None)."""
+def pitch_evidence(fig: Figure, plane, pivot: Pivot, options: Options):
+    """-log of the level camera's references' evidence for each pitch of core.pitch's grid
+    (core.pitch.reference_energy); None without references or with Options.pitch None."""
     if options.pitch is None or pivot.fit is None:
-        return 0.0
+        return None
     a, b = _pairs(fig.visible)
     vectors = pivot.fit.joints[:, b] - pivot.fit.joints[:, a]
-    energy = camera_tilt.reference_energy(vectors, pivot.fit.weights, plane[b] - plane[a],
-                                          pair_confidence(fig.confidence)[_seen(fig.visible)], options.pitch)
-    # in steps of 1/64 degree, far below what one image tells: exact in a float32 (Blender's
-    # FloatProperty keeps the solve), so solving again sees the very same pitch
-    return float(np.round(np.degrees(camera_tilt.most_probable(energy, options.pitch)) * 64.0) / 64.0)
+    return camera_tilt.reference_energy(vectors, pivot.fit.weights, plane[b] - plane[a],
+                                        pair_confidence(fig.confidence)[_seen(fig.visible)], options.pitch)
+
+
+def rounded_pitch(evidence, options: Options) -> float:
+    """The most probable pitch in degrees given the evidence (core.pitch.most_probable), in steps of
+    1/64 degree, far below what an image tells: exact in a float32 (Blender's FloatProperty keeps
+    the solve), so solving again sees the very same pitch."""
+    return float(np.round(np.degrees(camera_tilt.most_probable(evidence, options.pitch)) * 64.0) / 64.0)
+
+
+def camera_pitch(fig: Figure, plane, pivot: Pivot, options: Options) -> float:
+    """The camera's pitch in degrees, the most probable given the level camera's references (0
+    without them, or with Options.pitch None)."""
+    evidence = pitch_evidence(fig, plane, pivot, options)
+    return 0.0 if evidence is None else rounded_pitch(evidence, options)
 
 
 def undo_perspective(fig: Figure, plane, pivot: Pivot, feet: bool, options: Options):

@@ -53,7 +53,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from . import environmental
+from . import environmental, pitch as camera_tilt
 from .body import (GIRDLE_JOINTS, JOINT_INDEX as J, N_VIEWS, SEGMENT_CHILD, SEGMENT_NAMES, SEGMENT_PARENT,
                    pixels_to_plane)
 from .errors import BadInput
@@ -61,8 +61,8 @@ from .figure import Figure
 from .limits import segment_within_limits
 from .proportions import GROUP_OF, estimate, standing_height
 from .reconstruct import (Options, Pivot, Result, Solve, _check, _fitted_pivot, _result, _Solved, figure_angles,
-                          pivotal_posture, reconstruct, retrieve_candidates, seen_with_confidence,
-                          segment_lengths_for)
+                          given_pitch, pitch_evidence, pivotal_posture, reconstruct, retrieve_candidates,
+                          rounded_pitch, seen_with_confidence, segment_lengths_for)
 from .rerank import refit_scale, rerank_figures
 from .retrieval import retrieve
 from .skeleton import Skeleton, smooth
@@ -117,6 +117,7 @@ class _Pivotal:
     pool: np.ndarray            # the candidates re-ranked (the tables' shortlist at that root direction)
     timings_ms: dict            # "tables", then "retrieve" (to the pivotal posture), as reconstruct's
     pivot: Pivot | None = None
+    pitch_deg: float = 0.0      # the camera's pitch the fits are seen by (known: core.reconstruct.given_pitch)
 
 
 @dataclass
@@ -138,13 +139,15 @@ def _tables(fig: Figure, library, pool=None, *, top_k: int, options: Options) ->
         k, pool = retrieve_candidates(fig, library, alpha, voting, top_k, options)
     else:
         k = fig.root_direction
-    return _Pivotal(fig, plane, alpha, voting, k, pool, {"tables": (time.perf_counter() - t0) * 1e3})
+    return _Pivotal(fig, plane, alpha, voting, k, pool, {"tables": (time.perf_counter() - t0) * 1e3},
+                    pitch_deg=given_pitch(fig, options) or 0.0)
 
 
 def _pivot(first: _Pivotal, library, *, top_k: int, options: Options) -> _Pivotal:
     """reconstruct()'s pivotal step for a frame of _tables'."""
     t0 = time.perf_counter()
-    first.pivot = pivotal_posture(first.fig, library, first.plane, first.root_direction, first.pool, top_k, options)
+    first.pivot = pivotal_posture(first.fig, library, first.plane, first.root_direction, first.pool, top_k, options,
+                                  np.radians(first.pitch_deg))
     first.timings_ms["retrieve"] = first.timings_ms["tables"] + (time.perf_counter() - t0) * 1e3
     return first
 
@@ -181,7 +184,7 @@ def _pivots(firsts: list, library, *, top_k: int, options: Options) -> list:
     share = (time.perf_counter() - t0) * 1e3 / max(len(rows), 1)
     for (first, lengths, girdle_scale, _), fit in zip(rows, fits):
         first.pivot = _fitted_pivot(first.root_direction, fit.postures[:top_k].tolist(), int(first.pool[0]), lengths,
-                                    girdle_scale, fit, options)
+                                    girdle_scale, fit, options, np.radians(first.pitch_deg))
         first.timings_ms["retrieve"] = first.timings_ms["tables"] + share
     return firsts
 
@@ -194,7 +197,8 @@ def _rerank_rows(library, rows: list, candidates: list, opts: list) -> list:
         mine = [n for n, x in enumerate(opts) if x == o]
         together = rerank_figures(library, [(candidates[n], rows[n][0].plane, rows[n][0].fig.visible,
                                              rows[n][0].root_direction, rows[n][1], rows[n][2],
-                                             rows[n][0].fig.confidence) for n in mine], o)
+                                             rows[n][0].fig.confidence, np.radians(rows[n][0].pitch_deg))
+                                            for n in mine], o)
         for n, fit in zip(mine, together):
             fits[n] = fit
     return fits
@@ -204,10 +208,10 @@ def _solved(first: _Pivotal, library, *, feet_on_floor, options: Options) -> _Fr
     """reconstruct()'s steps after the pivotal one."""
     fig, pivot = first.fig, first.pivot
     solve = Solve(first.root_direction, pivot.proportions,
-                  () if pivot.fit is None else tuple(pivot.fit.postures.tolist()), pivot.pivotal, {})
+                  () if pivot.fit is None else tuple(pivot.fit.postures.tolist()), pivot.pivotal, {}, first.pitch_deg)
     t1 = time.perf_counter()
     solved = _Solved(fig, first.plane, pivot, fig.feet_on_floor if feet_on_floor is None else feet_on_floor,
-                     options)
+                     options, first.pitch_deg)
     joints, floor = solved.final({})
     timings = {**first.timings_ms, "reconstruct": (time.perf_counter() - t1) * 1e3}
     result = _finite(_result(fig, library, first.alpha, first.voting, pivot, solve, solved.physical({}), joints,
@@ -264,6 +268,7 @@ def solve_shot(figures, library, *, top_k: int = 10, feet_on_floor: bool | None 
 
     lengths = shot_lengths([figures[i] for i in first], np.array([p.pivot.lengths for p, _ in first.values()]),
                            np.array([s for _, s in first.values()]), sequence.length_percentile)
+    options = shot_pitch([p for p, _ in first.values()], options)
     views = root_direction_track(figures, good, library, options, sequence.view_switch)
     named = dict(zip(SEGMENT_NAMES, map(float, lengths)))
     shot = {i: replace(figures[i], segment_lengths=named, root_direction=views[i]) for i in good}
@@ -313,6 +318,19 @@ def reconstruct_sequence(figures: list[Figure | str], library, *, progress=None,
 
 
 # ---------------------------------------------------------------- the shot's person and views
+
+def shot_pitch(firsts: list, options: Options) -> Options:
+    """The options that see the whole shot by one camera pitch (core.pitch): one camera films the
+    shot, so its pitch is one number, the most probable given the sample frames' evidence
+    together (summed) under the prior once. Frames whose figure gives its pitch keep theirs."""
+    if options.pitch is None or options.pitch.given_deg is not None:
+        return options
+    evidence = [e for e in (pitch_evidence(p.fig, p.plane, p.pivot, options) for p in firsts
+                            if given_pitch(p.fig, options) is None) if e is not None]
+    if not evidence:
+        return options
+    return replace(options, pitch=replace(options.pitch, given_deg=rounded_pitch(np.sum(evidence, 0), options)))
+
 
 def shot_lengths(figures: list, own: np.ndarray, scales: np.ndarray, percentile: float = 90.0) -> np.ndarray:
     """One set of segment lengths (9,) for the person of a shot, from its frames' own estimates
@@ -464,12 +482,15 @@ def _one_body(outcomes: list, good: list, lengths: np.ndarray, smoothing: float,
     filled = full[rows[np.clip(np.searchsorted(rows, np.arange(len(span))), 0, len(rows) - 1)]]
     posed = skeleton.rebuild(smooth(skeleton.pose(filled), smoothing, have))[rows]
     floors = [None] * len(good)
-    if feet:
+    if feet:                    # the floor is level in the world: the feet meet it in the level camera's frame
+        pitch = np.radians(outcomes[good[0]].pitch_deg)
+        level = camera_tilt.levelled(posed, pitch)
         rows = [r for r, i in enumerate(good) if i in feet]
-        for r, height in zip(rows, shot_floor(posed[rows], [outcomes[good[r]] for r in rows])):
+        for r, height in zip(rows, shot_floor(level[rows], [outcomes[good[r]] for r in rows])):
             scale = outcomes[good[r]].scale
-            posed[r], floors[r] = environmental.feet_on_floor(posed[r], options.floor,
+            level[r], floors[r] = environmental.feet_on_floor(level[r], options.floor,
                                                               1.0 / scale if scale > 0 else None, height)
+        posed = camera_tilt.turned(level, pitch)
     return list(posed), floors
 
 

@@ -85,23 +85,27 @@ def test_per_frame_mode_is_reconstruct():
         assert outcome.depth_signs == alone.depth_signs and outcome.pivotal == alone.pivotal
 
 
-@pytest.mark.parametrize("feet, lengths", [(False, False), (True, False), (False, True)])
-def test_a_frame_of_sequence_mode_is_solved_as_reconstruct_solves_it(feet, lengths):
+@pytest.mark.parametrize("feet, lengths, pitch", [(False, False, None), (True, False, None), (False, True, None),
+                                                  (True, False, 9.0), (False, True, -3.5)])
+def test_a_frame_of_sequence_mode_is_solved_as_reconstruct_solves_it(feet, lengths, pitch):
     """Sequence mode runs reconstruct()'s steps itself (to keep each frame's shortlist and
     references, and to re-rank frames together, with the lengths' rounds where the figure lacks
-    them): the same result, given its own shortlist again too."""
+    them): the same result, given its own shortlist again too, at a level camera (the first pass)
+    and at the shot's pitch (the second)."""
+    from core.pitch import PitchOptions
     from core.reconstruct import Options
     from core.sequence import _pivots, _solved, _tables
+    options = Options(pitch=None if pitch is None else PitchOptions(given_deg=pitch))
     figs = shot_figures(shot_truth(frames=3))
     if lengths:
         figs = [replace(f, segment_lengths=dict(zip(SEGMENT_NAMES, LIBRARY.segment_lengths[3].tolist())))
                 for f in figs]
-    alone = [reconstruct(fig, LIBRARY, feet_on_floor=feet) for fig in figs]
-    fresh = [_tables(fig, LIBRARY, top_k=10, options=Options()) for fig in figs]
-    again = [_tables(fig, LIBRARY, first.pool, top_k=10, options=Options()) for fig, first in zip(figs, fresh)]
+    alone = [reconstruct(fig, LIBRARY, feet_on_floor=feet, options=options) for fig in figs]
+    fresh = [_tables(fig, LIBRARY, top_k=10, options=options) for fig in figs]
+    again = [_tables(fig, LIBRARY, first.pool, top_k=10, options=options) for fig, first in zip(figs, fresh)]
     for firsts in (fresh, again, fresh[1:2]):
-        for first in _pivots(firsts, LIBRARY, top_k=10, options=Options()):
-            frame = _solved(first, LIBRARY, feet_on_floor=feet, options=Options())
+        for first in _pivots(firsts, LIBRARY, top_k=10, options=options):
+            frame = _solved(first, LIBRARY, feet_on_floor=feet, options=options)
             want = alone[figs.index(next(f for f in figs if f.name == first.fig.name))]
             got = frame.result
             np.testing.assert_array_equal(got.joints3d, want.joints3d)
@@ -327,14 +331,22 @@ def test_per_frame_on_the_command_line_is_reconstruct(tmp_path):
         assert a["joints3d"] == b["joints3d"] and a["depth_signs"] == b["depth_signs"]
 
 
-def test_feet_on_the_floor_of_the_shot_share_one_floor():
+@pytest.mark.parametrize("pitch", [None, 3.0])
+def test_feet_on_the_floor_of_the_shot_share_one_floor(pitch):
+    from core.pitch import PitchOptions
+    from core.reconstruct import Options
     figs = shot_figures(shot_truth(frames=8))
-    outcomes = reconstruct_sequence(figs, LIBRARY, feet_on_floor=True)
+    outcomes = reconstruct_sequence(figs, LIBRARY, feet_on_floor=True,
+                                    options=Options(pitch=None if pitch is None else PitchOptions(given_deg=pitch)))
     # one floor: its height below the camera's level is the same in every frame
     below = [o.floor - o.pelvis_px[1] / o.scale for o in outcomes]
     np.testing.assert_allclose(below, below[0], atol=1e-9)
-    # a foot on it in most frames (a foot the image shows more than 10 px off it stays where it is)
-    on = [min(abs(o.joints3d[J[a], 1] - o.floor) for a in ("left_ankle", "right_ankle")) < 1e-6 for o in outcomes]
+    # a foot on it in most frames (a foot the image shows more than 10 px off it stays where it is),
+    # the floor level in the world: heights along the up of the shot's one camera pitch
+    from core.pitch import levelled
+    assert {o.pitch_deg for o in outcomes} == {pitch or 0.0}
+    level = [levelled(o.joints3d, np.radians(o.pitch_deg)) for o in outcomes]
+    on = [min(abs(j[J[a], 1] - o.floor) for a in ("left_ankle", "right_ankle")) < 1e-6 for j, o in zip(level, outcomes)]
     assert sum(on) >= len(on) / 2
     lengths = bone_lengths(np.array([o.joints3d for o in outcomes]))
     np.testing.assert_allclose(lengths, np.broadcast_to(lengths[0], lengths.shape), rtol=1e-9)
@@ -363,3 +375,22 @@ def test_auto_root_directions_follow_one_track():
     turns = [min(abs(a - b), N_VIEWS - abs(a - b)) for a, b in zip(views, views[1:])]
     assert all(isinstance(k, int) and 1 <= k <= N_VIEWS for k in views)
     assert max(turns) <= 1 and sum(t > 0 for t in turns) <= 2
+
+
+def test_a_shot_is_seen_by_one_camera_pitch_from_its_frames_evidence_together():
+    """One camera films the shot: every frame gets the same pitch, the most probable given all the
+    sample frames' evidence (a figure's own camera.pitch_deg is kept)."""
+    from core.pitch import PitchOptions
+    from core.reconstruct import Options, pitch_evidence, rounded_pitch
+    from core.sequence import shot_pitch, _pivots, _tables
+    figs = shot_figures(shot_truth(frames=6))
+    outcomes = reconstruct_sequence(figs, LIBRARY)
+    firsts = _pivots([_tables(f, LIBRARY, top_k=10, options=Options()) for f in figs], LIBRARY, top_k=10,
+                     options=Options())
+    shot = shot_pitch(firsts, Options()).pitch.given_deg
+    assert {o.pitch_deg for o in outcomes} == {shot}
+    # the evidence summed, the prior once: not the mean of each frame's own estimate
+    evidence = sum(pitch_evidence(f.fig, f.plane, f.pivot, Options()) for f in firsts)
+    assert shot == rounded_pitch(evidence, Options()) and shot * 64 == int(shot * 64)
+    assert shot_pitch(firsts, Options(pitch=PitchOptions(given_deg=4.0))).pitch.given_deg == 4.0
+    assert shot_pitch(firsts, Options(pitch=None)).pitch is None

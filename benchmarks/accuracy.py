@@ -20,6 +20,7 @@ unless --cache names a folder outside the repository.
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 import sys
 import time
 from pathlib import Path
@@ -37,6 +38,7 @@ from core.builtin import load_builtin_library  # noqa: E402
 from core.bvh import load_clip  # noqa: E402
 from core.evaluate import evaluate, format_table, summarise  # noqa: E402
 from core.library import build_library, load_library  # noqa: E402
+from core.pitch import PitchOptions  # noqa: E402
 from core.reconstruct import METHODS, Options  # noqa: E402
 
 ROWS = ("pivotal_nrmse", "nrmse", "pa_mpjpe_mm", "segment_angle_deg", "length_ratio_error", "depth_sign_accuracy",
@@ -78,6 +80,8 @@ def main(argv=None):
     parser.add_argument("--pitch-max", type=float, metavar="DEG", help="tilt the camera by [-min(5, DEG), DEG] degrees (15: the tilted case)")
     parser.add_argument("--scale-segments", type=_spread, metavar="X",
                         help="scale each test segment by a factor drawn in [1 - X, 1 + X] (0.15: the +-15%% row)")
+    parser.add_argument("--camera-pitch", type=float, metavar="DEG",
+                        help="tell every figure the camera's pitch (0: level; default: estimated)")
     args = parser.parse_args(argv)
 
     summary_lines = []
@@ -88,7 +92,10 @@ def main(argv=None):
             per_seed = []
             for seed in args.seeds:
                 t0 = time.perf_counter()
-                summary = summarise(evaluate(library, clips, seed=seed, every=args.every, options=Options.named(method),
+                options = Options.named(method)
+                if args.camera_pitch is not None:
+                    options = replace(options, pitch=PitchOptions(given_deg=args.camera_pitch))
+                summary = summarise(evaluate(library, clips, seed=seed, every=args.every, options=options,
                                              no_lengths=args.no_lengths, pitch_max=args.pitch_max,
                                              scale_segments=args.scale_segments))
                 per_seed.append(summary["overall"])

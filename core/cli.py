@@ -92,6 +92,9 @@ def _options(args):
             raise BadInput("--assumed-focal", "must be 0 (none) or a focal length of 0.1 to 100 image sizes, "
                                               f"not {args.assumed_focal:g}")
         options = replace(options, assumed_focal=args.assumed_focal or None)
+    if getattr(args, "camera_pitch", None) is not None:
+        from .pitch import PitchOptions
+        options = replace(options, pitch=replace(options.pitch or PitchOptions(), given_deg=args.camera_pitch))
     limit = options.rerank.keep if options.rerank else None     # the re-ranking lists its references
     if limit and getattr(args, "top_k", 0) > limit:
         raise BadInput("--top-k", f"at most {limit} candidates with --method {args.method}")
@@ -366,6 +369,7 @@ def _within(lo: float, hi: float, what: str):
 
 
 _pitch = _within(0.0, 80.0, "0 to 80 degrees")   # a camera looking down by more sees no person's posture
+_pitch_either_way = _within(-80.0, 80.0, "-80 to 80 degrees")
 _fps = _within(0.001, 1000.0, "0.001 to 1000 frames per second")
 _smoothing = _within(0.0, 100.0, "0 (none) to 100 frames")
 
@@ -394,6 +398,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="posture (default: re-ranked retrieval, probabilistic depths) or paper (as printed)")
     p.add_argument("--assumed-focal", type=_finite, metavar="F",
                    help="a figure without a camera: assume a focal length of F image sizes (posture: 3; 0: none)")
+    p.add_argument("--camera-pitch", type=_pitch_either_way, metavar="DEG",
+                   help="the camera's pitch in degrees, positive looking down (0: a level camera), for figures "
+                        "whose camera gives none (default: estimated)")
     p.set_defaults(run=cmd_reconstruct)
 
     p = sub.add_parser("reconstruct-sequence",
@@ -412,6 +419,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--method", choices=METHODS, default="posture", help="posture (default) or paper")
     p.add_argument("--assumed-focal", type=_finite, metavar="F",
                    help="a figure without a camera: assume a focal length of F image sizes (posture: 3; 0: none)")
+    p.add_argument("--camera-pitch", type=_pitch_either_way, metavar="DEG",
+                   help="the camera's pitch in degrees, positive looking down (0: a level camera), for figures "
+                        "whose camera gives none (default: estimated)")
     p.set_defaults(run=cmd_reconstruct_sequence)
 
     p = sub.add_parser("evaluate", help="the evaluation protocol of CONTRACT §7 on motion capture")
@@ -431,6 +441,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="a figure without a camera: assume a focal length of F image sizes (posture: 3; 0: none)")
     p.add_argument("--no-lengths", action="store_true",
                    help="figures without segment_lengths (the photo protocol); nRMSE after a least-squares scale")
+    p.add_argument("--camera-pitch", type=_pitch_either_way, metavar="DEG",
+                   help="the camera's pitch in degrees, positive looking down (0: a level camera), for figures "
+                        "whose camera gives none (default: estimated)")
     p.add_argument("--pitch-max", type=_pitch, metavar="DEG",
                    help="tilt each camera by a pitch drawn in [-min(5, DEG), DEG] degrees, positive looking down "
                         "(15: the tilted case of CONTRACT 7.1)")

@@ -183,3 +183,13 @@ def test_assumed_focal_is_an_option_and_a_bad_one_is_refused(tmp_path, library_f
     bad = tmp_path / "bad.jsonl"
     code, _, err = run("reconstruct", fig, "--library", library_file, "--assumed-focal", "-2", "-o", bad)
     assert code == 2 and not bad.exists() and err.count("\n") == 1 and "--assumed-focal" in err
+
+
+def test_the_camera_pitch_is_told_or_estimated(tmp_path, library_file):
+    good = figure_file(tmp_path / "good.json", library_file)
+    told = json.loads(run("reconstruct", good, "--library", library_file, "--camera-pitch", "10")[1])
+    assert told["camera_pitch_deg"] == 10.0
+    level = json.loads(run("reconstruct", good, "--library", library_file, "--camera-pitch", "0")[1])
+    assert "camera_pitch_deg" not in level and level["joints3d"] != told["joints3d"]
+    code, out, err = run("reconstruct", good, "--library", library_file, "--camera-pitch", "95")
+    assert code == 2 and "--camera-pitch" in err and "-80 to 80" in err and not out

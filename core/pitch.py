@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .rerank import pitched_residuals
+
 
 @dataclass(frozen=True)
 class PitchOptions:
@@ -31,6 +33,7 @@ class PitchOptions:
     temperature: float = 0.5          # as core.rerank's weights
     turn_deg: float = 12.0            # each reference may turn this much further about the vertical
     turn_steps: int = 9
+    pool: int = 256                   # re-ranked at the pitch: the level fits' best this many (0: all)
 
 
 def rotation(pitch: float) -> np.ndarray:
@@ -80,31 +83,7 @@ def reference_energy(vectors: np.ndarray, weights: np.ndarray, figure: np.ndarra
     residual), summed over the references with their weights (K,)."""
     half = np.radians(opts.turn_deg)
     turn = np.linspace(-half, half, opts.turn_steps)
-    best = fits(vectors, figure, weight, turn, np.radians(grid_deg(opts)))[0].min(1)     # (K, P)
+    best = pitched_residuals(vectors, figure, weight, turn, np.radians(grid_deg(opts))).min(1)     # (K, P)
     r0 = max(float(best.min()), 1e-9)       # relative residuals: a floor in no unit
     like = np.exp(-(best - r0) / (opts.temperature * r0)).T @ weights
     return -np.log(np.maximum(like, 1e-300))
-
-
-def _turns(turn: np.ndarray, pitch: np.ndarray) -> np.ndarray:
-    """(T, P, 3, 3): a further turn about the level camera's vertical axis, then the pitch."""
-    c, s = np.cos(turn), np.sin(turn)
-    yaw = np.zeros((len(turn), 3, 3))
-    yaw[:, 0, 0], yaw[:, 0, 2], yaw[:, 1, 1], yaw[:, 2, 0], yaw[:, 2, 2] = c, -s, 1.0, s, c
-    tilt = np.array([rotation(p) for p in pitch])
-    return tilt[None] @ yaw[:, None]
-
-
-def fits(vectors: np.ndarray, figure: np.ndarray, weight: np.ndarray, turn: np.ndarray, pitch: np.ndarray):
-    """Each reference's vectors (K, V, 3), level camera frame, turned further by each of `turn` and
-    pitched by each of `pitch` (radians), projected at its best scale (least squares, as
-    core.rerank's fits) against the figure's vectors (V, 2) weighed by `weight` (V,): the relative
-    residuals and the scales, both (K, T, P)."""
-    seen = vectors @ np.swapaxes(_turns(turn, pitch), -1, -2)[:, :, None]     # (T, P, K, V, 3)
-    q = seen[..., :2]
-    cross = np.einsum("tpkvi,vi,v->tpk", q, figure, weight)
-    norm = np.einsum("tpkvi,tpkvi,v->tpk", q, q, weight)
-    total = float(np.einsum("vi,vi,v->", figure, figure, weight))
-    scale = np.maximum(cross, 0) / np.where(norm > 0, norm, 1.0)       # any unit: no absolute floor
-    residual = (total - scale * cross) / (total if total > 0 else 1.0)
-    return np.moveaxis(residual, 2, 0), np.moveaxis(scale, 2, 0)

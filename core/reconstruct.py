@@ -193,16 +193,18 @@ def retrieve_candidates(fig: Figure, library, alpha, voting, top_k: int, options
 
 
 def pivotal_posture(fig: Figure, library, plane, k: int, pool, top_k: int, options: Options,
-                    pitch: float = 0.0) -> Pivot:
+                    pitch: float = 0.0, proportions: int | None = None) -> Pivot:
     """The pivotal posture: the tables' best, or (re-ranking) the best 2D fit among the shortlist,
-    with the best fits kept as weighted references, seen by a camera pitched by `pitch` radians."""
+    with the best fits kept as weighted references, seen by a camera pitched by `pitch` radians.
+    proportions: see Solve (default: the shortlist's first)."""
+    proportions = int(pool[0]) if proportions is None else proportions
     if options.rerank is None:
         lengths, girdle_scale, _ = segment_lengths_for(fig, library.segment_lengths[pool[0]], options.proportions)
         return _table_pivot(library, k, pool[:top_k].tolist(), int(pool[0]), lengths, girdle_scale, int(pool[0]),
                             pitch)
-    fit, lengths, girdle_scale = _fitted_references(fig, library, plane, k, pool, int(pool[0]), options,
+    fit, lengths, girdle_scale = _fitted_references(fig, library, plane, k, pool, proportions, options,
                                                     pitch=pitch)
-    return _fitted_pivot(k, fit.postures[:top_k].tolist(), int(pool[0]), lengths, girdle_scale, fit, options, pitch)
+    return _fitted_pivot(k, fit.postures[:top_k].tolist(), proportions, lengths, girdle_scale, fit, options, pitch)
 
 
 def given_pitch(fig: Figure, options: Options) -> float | None:
@@ -326,8 +328,10 @@ def reconstruct(fig: Figure, library, *, top_k: int = 10, feet_on_floor: bool | 
     pivot = pivotal_posture(fig, library, plane, k, pool, top_k, options, np.radians(pitch_deg or 0.0))
     if pitch_deg is None:        # estimated from the level camera's fits, then the fits seen by that camera
         pitch_deg = camera_pitch(fig, plane, pivot, options)
-        if pitch_deg:
-            pivot = pivotal_posture(fig, library, plane, k, pool, top_k, options, np.radians(pitch_deg))
+        if pitch_deg:        # the candidates the level fits found best (a pitch reorders them a little)
+            near = pool if not options.pitch.pool or pivot.fit.near is None else pivot.fit.near[:options.pitch.pool]
+            pivot = pivotal_posture(fig, library, plane, k, near, top_k, options, np.radians(pitch_deg),
+                                    pivot.proportions)
     solve = Solve(k, pivot.proportions, () if pivot.fit is None else tuple(pivot.fit.postures.tolist()),
                   pivot.pivotal if candidate is None else int(candidate), dict(depth_signs or {}), float(pitch_deg))
     if candidate is not None:

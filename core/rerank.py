@@ -44,6 +44,7 @@ class Fit:
     residual: np.ndarray          # (K,) relative 2D residual
     joints: np.ndarray            # (K, 14, 3) the candidates in the camera frame, figure's lengths
     weights: np.ndarray           # (K,) sum to 1
+    near: np.ndarray | None = None  # the library numbers best on the turn grid (8 x keep), best first
 
 
 def _weights(residual, temperature):
@@ -66,22 +67,33 @@ def _moments(q, f, centre):
 def _fit(moments, thetas):
     """Relative residual and scale of each candidate's fit at turns thetas, (T, 1) for the same
     T turns of all n candidates or (T, n) for each its own: both (T, n), candidates innermost
-    (numpy is slow on short inner loops). Moments with a pitch (_basis_moments's) are seen by a
-    camera pitched by it: v = cos(p) y - sin(p) (x sin + z cos) for the turned candidate."""
-    a_x, a_z, a_y, s_xx, s_xz, s_zz, s_yy, total = moments[:8]
-    c, s = np.cos(thetas).astype(a_x.dtype), np.sin(thetas).astype(a_x.dtype)
+    (numpy is slow on short inner loops). Moments seen by a pitched camera (_pitched's) have two
+    more terms, linear in (cos, sin)."""
+    c, s = np.cos(thetas).astype(moments[0].dtype), np.sin(thetas).astype(moments[0].dtype)
     if len(moments) == 8:
+        a_x, a_z, a_y, s_xx, s_xz, s_zz, s_yy, total = moments
         cross = np.maximum(a_x * c - a_z * s + a_y, 0)
         norm = s_xx * (c * c) - 2 * s_xz * (c * s) + s_zz * (s * s) + s_yy
     else:
-        b_x, b_z, s_xy, s_yz, pitch = moments[8:]
-        cp, sp = np.cos(pitch), np.sin(pitch)
-        xx, xz, zz = s_xx * (c * c), s_xz * (c * s), s_zz * (s * s)
-        cross = np.maximum(a_x * c - a_z * s + cp * a_y - sp * (b_x * s + b_z * c), 0)
-        norm = xx - 2 * xz + zz + cp * cp * s_yy - 2 * cp * sp * (s_xy * s + s_yz * c) + \
-            sp * sp * (s_xx * (s * s) + 2 * s_xz * (s * c) + s_zz * (c * c))
+        a_c, a_s, a_0, n_cc, n_cs, n_ss, n_0, total, n_c, n_s = moments
+        cross = np.maximum(a_c * c + a_s * s + a_0, 0)
+        norm = n_cc * (c * c) + n_cs * (c * s) + n_ss * (s * s) + n_0 + n_c * c + n_s * s
     scale = cross / np.maximum(norm, 1e-12)
     return (total - scale * cross) / np.maximum(total, 1e-12), scale
+
+
+def pitched_residuals(vectors: np.ndarray, figure: np.ndarray, weight: np.ndarray, turns: np.ndarray,
+                      pitches: np.ndarray) -> np.ndarray:
+    """The relative residuals (K, T, P) of vectors (K, V, 3) in a level camera's frame, turned further
+    by each of `turns`, seen by a camera pitched by each of `pitches` (radians) at their best scale,
+    against the figure's vectors (V, 2) weighed by `weight` (V,): the re-ranking's fit (_fit), from
+    the same sums."""
+    root = np.sqrt(weight)[:, None]
+    q, f = vectors * root, figure * root
+    level = _moments(q, f, False)
+    x, y, z = q[..., 0], q[..., 1], q[..., 2]
+    extra = x @ f[:, 1], z @ f[:, 1], (x * y).sum(1), (y * z).sum(1)
+    return np.stack([_fit(_pitched(level, *extra, p), turns[:, None])[0] for p in pitches], -1).transpose(1, 0, 2)
 
 
 FIT_PAIRS = [(J[a], J[b]) for a, b in GIRDLE_JOINTS] + list(zip(SEGMENT_PARENT.tolist(), SEGMENT_CHILD.tolist()))
@@ -113,14 +125,14 @@ def _basis_moments(library, cand, lengths, girdle_scale, points, visible, confid
     A pair's terms are weighed by its confidence c: sum c |s R q - f|^2. shared: a dict that
     keeps the gathered basis and the squares' sums (no figure's vectors in them) for figures with
     the same candidates and weights (a shot's neighbouring frames). A camera pitched by `pitch`
-    radians needs four sums more, and the pitch, at the end (see _fit)."""
+    radians needs four sums more (_pitched), two of them shared as the squares are."""
     seen = _seen(visible)
     a, b = np.array(FIT_PAIRS).T
     c = pair_confidence(confidence)
     f = np.where(seen[:, None], points[b] - points[a], 0.0)
     w = np.where(seen, np.concatenate([np.full(len(GIRDLE_JOINTS), girdle_scale), lengths]), 0.0)
     w2 = (c * (w * w)).astype(np.float32)
-    key = None if shared is None else (cand.tobytes(), w2.tobytes())
+    key = None if shared is None else (cand.tobytes(), w2.tobytes(), pitch != 0.0)
     found = None if shared is None else shared.get(key)
     if found is None:
         g = np.take(library.fit_basis, cand, axis=0)              # (n, 13, 3)
@@ -128,9 +140,11 @@ def _basis_moments(library, cand, lengths, girdle_scale, points, visible, confid
         square[:, 0, 0], square[:, 1, 1], square[:, 2, 2] = w2, w2, w2
         s_xx, s_yy, s_zz = square.reshape(-1, 3).T @ (g * g).reshape(len(cand), -1).T
         found = g, s_xx, s_yy, s_zz, (g[..., 0] * g[..., 2]) @ w2
+        if pitch != 0.0:
+            found += ((g[..., 0] * g[..., 1]) @ w2, (g[..., 1] * g[..., 2]) @ w2)
         if shared is not None:
             shared[key] = found
-    g, s_xx, s_yy, s_zz, s_xz = found
+    g, s_xx, s_yy, s_zz, s_xz = found[:5]
     linear = np.zeros((len(FIT_PAIRS), 3, 3), dtype=np.float32)   # -> x . f_u, z . f_u, y . f_v
     cw = c * w
     linear[:, 0, 0], linear[:, 2, 1], linear[:, 1, 2] = cw * f[:, 0], cw * f[:, 0], cw * f[:, 1]
@@ -139,8 +153,18 @@ def _basis_moments(library, cand, lengths, girdle_scale, points, visible, confid
     if pitch == 0.0:
         return level
     v = (cw * f[:, 1]).astype(np.float32)
-    return level + (g[..., 0] @ v, g[..., 2] @ v, (g[..., 0] * g[..., 1]) @ w2, (g[..., 1] * g[..., 2]) @ w2,
-                    float(pitch))
+    return _pitched(level, g[..., 0] @ v, g[..., 2] @ v, *found[5:], pitch)
+
+
+def _pitched(level, b_x, b_z, s_xy, s_yz, pitch):
+    """The moments as a camera pitched by `pitch` sees the turned candidates: image v = cos(p) y -
+    sin(p) (x sin + z cos), so cross and norm gain terms in the sums b_x = x . f_v, b_z = z . f_v,
+    s_xy and s_yz, folded here once into coefficients of cos, sin and their products."""
+    a_x, a_z, a_y, s_xx, s_xz, s_zz, s_yy, total = level
+    cp, sp = float(np.cos(pitch)), float(np.sin(pitch))       # Python floats keep float32 sums float32
+    return (a_x - sp * b_z, -a_z - sp * b_x, cp * a_y,
+            s_xx + sp * sp * s_zz, 2 * (sp * sp - 1) * s_xz, s_zz + sp * sp * s_xx, cp * cp * s_yy, total,
+            -2 * cp * sp * s_yz, -2 * cp * sp * s_xy)
 
 
 def _vectors(library, cand, lengths, girdle_scale, points, visible):
@@ -185,8 +209,9 @@ def rerank_figures(library, figures: list, opts: RerankOptions = RerankOptions()
     shared = {}
     pitch = [float(figure[7]) if len(figure) > 7 else 0.0 for figure in figures]
     turned = [_turned(library, *figure[:6], opts, figure[6], shared, p) for figure, p in zip(figures, pitch)]
+    nears, turned = [x[3] for x in turned], [x[:3] for x in turned]
     if len({len(moments) for _, moments, _ in turned}) > 1:     # level and pitched together: all pitched
-        turned = [(p, m if len(m) > 8 else m + tuple(np.zeros(len(p)) for _ in range(5)), t) for p, m, t in turned]
+        turned = [(p, m if len(m) > 8 else _pitched(m, *(np.zeros(len(p)),) * 4, 0.0), t) for p, m, t in turned]
     postures = np.concatenate([p for p, _, _ in turned])          # each figure's kept, one after another
     spans = np.diff(np.cumsum([0] + [len(p) for p, _, _ in turned]))
     figure_of = np.repeat(np.arange(len(figures)), spans)
@@ -217,14 +242,15 @@ def rerank_figures(library, figures: list, opts: RerankOptions = RerankOptions()
         p = np.array(pitch)[figure_of][:, None]
         cp, sp = np.cos(p), np.sin(p)
         cam = np.stack([cam[..., 0], cp * cam[..., 1] - sp * cam[..., 2], sp * cam[..., 1] + cp * cam[..., 2]], -1)
-    return [Fit(postures[n], t[n], sc[n], res[n], cam[n], _weights(res[n], opts.temperature))
-            for n in (figure_of == f for f in range(len(figures)))]
+    return [Fit(postures[n], t[n], sc[n], res[n], cam[n], _weights(res[n], opts.temperature), near)
+            for n, near in zip((figure_of == f for f in range(len(figures))), nears)]
 
 
 def _turned(library, candidates, points, visible, k, lengths, girdle_scale, opts: RerankOptions, confidence,
             shared=None, pitch=0.0):
     """A figure's fits on the turn grid, refined by a parabola: the `keep` best (their postures,
-    their moments in float64, (their turns, the grid's step)). shared, pitch: as _basis_moments'."""
+    their moments in float64, (their turns, the grid's step)), and the 8 x keep best on the grid
+    (their postures, best first). shared, pitch: as _basis_moments'."""
     cand = np.asarray(candidates[: opts.pool])
     if opts.fit_on == "joints":
         moments = _moments(*_vectors(library, cand, lengths, girdle_scale, points, visible), True)
@@ -245,7 +271,7 @@ def _turned(library, candidates, points, visible, k, lengths, girdle_scale, opts
     order, theta = near[best], theta[best]
     kept = tuple(m[order].astype(np.float64) if isinstance(m, np.ndarray) else np.full(len(order), m)
                  for m in moments)
-    return cand[order], kept, (theta, step)
+    return cand[order], kept, (theta, step), cand[near]
 
 
 def refit_scale(fit: Fit, points: np.ndarray, visible: np.ndarray, on: str = "segments", confidence=None) -> float:

@@ -4,12 +4,13 @@ The posture tables and the re-ranking see the library's postures through level
 cameras (Sec. 3.1's eight horizontal views). A camera pitched down by p sees the
 level camera's frame turned about its own x axis: the person's up leans toward
 the camera by p, so a standing person's legs and torso, which a level camera sees
-flat, lean in depth by sin(p) of their length. References left level would vote
-those segments' depth signs against the truth (core.physical). So the references
-are turned by the pitch: the figure's camera.pitch_deg where given, else the
-pitch under which the physical constraint's depths are most probable: the MAP
-depths' energy (core.physical, -log of their probability) plus a prior over
-photographers' tilts, minimised over a grid of pitches and refined by a parabola.
+flat, lean in depth by sin(p) of their length, and a depth-wise hip or shoulder
+line tilts in the image. References left level vote those segments' depth signs
+against the truth (core.physical). So the shortlist is re-ranked as the pitched
+camera sees it (core.rerank's pitch): at the figure's camera.pitch_deg where
+given, else at the most probable pitch: the level fits' 2D evidence for each
+pitch of a grid (reference_energy) plus a Gaussian prior over photographers'
+tilts, refined by a parabola (most_probable).
 """
 
 from __future__ import annotations

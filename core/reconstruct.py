@@ -7,8 +7,9 @@ reconstruct() runs the figure's steps, one function each:
       -> pivotal_posture           re-ranked by their 2D fit (beyond the paper, core.rerank): the
                                    pivotal posture and the references that weigh on depths, with
                                    the lengths the figure lacks estimated from them (core.proportions)
-      -> camera_pitch              the references turned to a camera looking down or up (beyond the
-                                   paper, core.pitch): the figure's camera.pitch_deg, else estimated
+      -> camera_pitch              a camera looking down or up (beyond the paper, core.pitch): the
+                                   figure's camera.pitch_deg, else estimated from the level fits; the
+                                   shortlist is then re-ranked as that camera sees it
       -> undo_perspective          the photo's perspective undone (beyond the paper, core.perspective)
       -> physical_constraint       segment depths from length ratios and their signs (Sec. 3.2.1)
       -> environmental_constraint  optional: feet on the floor (Sec. 3.2.2)
@@ -31,7 +32,7 @@ from .errors import BadInput
 from .figure import Figure
 from .physical import PhysicalOptions, PhysicalResult, reconstruct_physical
 from .proportions import ProportionsOptions, estimate, starting_lengths
-from .rerank import Fit, RerankOptions, _pairs, _seen, lead, pair_confidence, refit_scale, rerank
+from .rerank import Fit, RerankOptions, lead, refit_scale, rerank, seen_vectors
 from .retrieval import RetrievalOptions, retrieve, scores, shortlist
 
 RESULT_FORMAT = "posture-result/1"
@@ -221,10 +222,9 @@ def pitch_evidence(fig: Figure, plane, pivot: Pivot, options: Options):
     (core.pitch.reference_energy); None without references or with Options.pitch None."""
     if options.pitch is None or pivot.fit is None:
         return None
-    a, b = _pairs(fig.visible)
-    vectors = pivot.fit.joints[:, b] - pivot.fit.joints[:, a]
-    return camera_tilt.reference_energy(vectors, pivot.fit.weights, plane[b] - plane[a],
-                                        pair_confidence(fig.confidence)[_seen(fig.visible)], options.pitch)
+    (a, b), vectors, confidence = seen_vectors(plane, fig.visible, fig.confidence)
+    return camera_tilt.reference_energy(pivot.fit.joints[:, b] - pivot.fit.joints[:, a], pivot.fit.weights, vectors,
+                                        confidence, options.pitch)
 
 
 def rounded_pitch(evidence, options: Options) -> float:

@@ -109,6 +109,13 @@ def _pairs(visible):
     return np.array(FIT_PAIRS)[_seen(visible)].T
 
 
+def seen_vectors(points: np.ndarray, visible: np.ndarray, confidence=None):
+    """The figure's FIT_PAIRS with both ends visible: (parents, children), their image vectors (V, 2)
+    and their confidences (V,)."""
+    a, b = _pairs(visible)
+    return (a, b), points[b] - points[a], pair_confidence(confidence)[_seen(visible)]
+
+
 def pair_confidence(confidence) -> np.ndarray:
     """Each of FIT_PAIRS as sure as its less sure joint (confidence (14,), None: all 1)."""
     if confidence is None:
@@ -280,9 +287,9 @@ def refit_scale(fit: Fit, points: np.ndarray, visible: np.ndarray, on: str = "se
     if on == "joints":
         q, f, shift = fit.joints[:, visible], points[visible], True
     else:
-        a, b = _pairs(visible)
-        root = np.sqrt(pair_confidence(confidence)[_seen(visible)])[:, None]
-        q, f, shift = (fit.joints[:, b] - fit.joints[:, a]) * root, (points[b] - points[a]) * root, False
+        (a, b), f, c = seen_vectors(points, visible, confidence)
+        root = np.sqrt(c)[:, None]
+        q, f, shift = (fit.joints[:, b] - fit.joints[:, a]) * root, f * root, False
     # fit.joints are already in their camera frames: no further turn
     _, scale = _fit(_moments(q, f, shift), np.zeros((1, 1)))
     return float(np.dot(fit.weights, scale[0]))

@@ -40,7 +40,11 @@ HIP_ADDUCTION_MAX = 40.0
 SHOULDER_EXTENSION_CONE = 25.0  # the arm may not point within this of straight back
 HIP_ROTATION_MAX = 70.0         # the thigh's turn about its own axis (with the tibia's), either way
 
-_SIDES = ("left", "right")
+_COS_HIP_ROTATION = np.cos(np.radians(HIP_ROTATION_MAX))
+_SIN_HIP_EXTENSION = np.sin(np.radians(HIP_EXTENSION_MAX))
+_SIN_HIP_ADDUCTION = np.sin(np.radians(HIP_ADDUCTION_MAX))
+_COS_SHOULDER_CONE = np.cos(np.radians(SHOULDER_EXTENSION_CONE))
+_CHILD_JOINT = {"upper_arm": "elbow", "lower_arm": "wrist", "upper_leg": "knee", "lower_leg": "ankle"}
 
 
 def _cross(a, b):
@@ -50,8 +54,14 @@ def _cross(a, b):
                      a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
 
 
+def _dot(a, b, keepdims=False):
+    """The dot products of (..., 3) arrays (np.sum's and np.linalg.norm's own reduction, without
+    their Python wrappers: this runs in the inner loop)."""
+    return np.add.reduce(a * b, -1, keepdims=keepdims)
+
+
 def _unit(v):
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    n = np.sqrt(_dot(v, v, keepdims=True))
     return v / np.where(n > 1e-12, n, 1.0)
 
 
@@ -63,7 +73,7 @@ def body_frame(joints: np.ndarray, girdle: str):
     """
     up = _unit(joints[..., J["neck"], :] - joints[..., J["pelvis"], :])
     lateral = joints[..., J[f"left_{girdle}"], :] - joints[..., J[f"right_{girdle}"], :]
-    lateral = _unit(lateral - np.sum(lateral * up, -1, keepdims=True) * up)
+    lateral = _unit(lateral - _dot(lateral, up, keepdims=True) * up)
     return up, lateral, _cross(lateral, up)
 
 
@@ -79,47 +89,60 @@ def knee_flexion(joints: np.ndarray, side: str, ankle: np.ndarray | None = None)
     posture's own (the rest of the posture is then shared by all of them).
     """
     up, _, forward = body_frame(joints, "hip")
-    thigh = _unit(joints[..., J[f"{side}_knee"], :] - joints[..., J[f"{side}_hip"], :])
     ankle = joints[..., J[f"{side}_ankle"], :] if ankle is None else ankle
-    shank = _unit(ankle - joints[..., J[f"{side}_knee"], :])
+    return _knee_flexion(up, forward, joints[..., J[f"{side}_hip"], :], joints[..., J[f"{side}_knee"], :], ankle)
+
+
+def _knee_flexion(up, forward, hip, knee, ankle):
+    thigh = _unit(knee - hip)
+    shank = _unit(ankle - knee)
     # swing -up onto the thigh (Rodrigues), and carry -forward with it
     down = -up
     axis = _cross(down, thigh)
-    sin = np.linalg.norm(axis, axis=-1, keepdims=True)
-    cos = np.sum(down * thigh, -1, keepdims=True)
+    sin = np.sqrt(_dot(axis, axis, keepdims=True))
+    cos = _dot(down, thigh, keepdims=True)
     k = axis / np.where(sin > 1e-9, sin, 1.0)
     back = -forward
-    swung = back * cos + _cross(k, back) * sin + k * np.sum(k * back, -1, keepdims=True) * (1 - cos)
+    swung = back * cos + _cross(k, back) * sin + k * _dot(k, back, keepdims=True) * (1 - cos)
     swung = np.where(sin > 1e-9, swung, np.where(cos > 0, back, -back))   # thigh straight down, or up
-    bend = shank - np.sum(shank * thigh, -1, keepdims=True) * thigh
-    angle = np.degrees(np.arccos(np.clip(np.sum(thigh * shank, -1), -1.0, 1.0)))
-    toward_back = np.sum(_unit(bend) * swung, -1) >= np.cos(np.radians(HIP_ROTATION_MAX))
+    bend = shank - _dot(shank, thigh, keepdims=True) * thigh
+    angle = np.degrees(np.arccos(np.clip(_dot(thigh, shank), -1.0, 1.0)))
+    toward_back = _dot(_unit(bend), swung) >= _COS_HIP_ROTATION
     return np.where(toward_back, angle, -angle)
 
 
 def elbow_flexion(joints: np.ndarray, side: str, wrist: np.ndarray | None = None) -> np.ndarray:
     """Unsigned elbow flexion in degrees (0 = straight arm); wrist as knee_flexion's ankle."""
-    upper = _unit(joints[..., J[f"{side}_elbow"], :] - joints[..., J[f"{side}_shoulder"], :])
     wrist = joints[..., J[f"{side}_wrist"], :] if wrist is None else wrist
-    lower = _unit(wrist - joints[..., J[f"{side}_elbow"], :])
-    return np.degrees(np.arccos(np.clip(np.sum(upper * lower, -1), -1.0, 1.0)))
+    return _elbow_flexion(joints[..., J[f"{side}_shoulder"], :], joints[..., J[f"{side}_elbow"], :], wrist)
 
 
-def _hip_ok(joints, side, knee=None):
-    up, lateral, forward = body_frame(joints, "hip")
-    knee = joints[..., J[f"{side}_knee"], :] if knee is None else knee
-    thigh = _unit(knee - joints[..., J[f"{side}_hip"], :])
-    extension_ok = -np.sum(thigh * forward, -1) <= np.sin(np.radians(HIP_EXTENSION_MAX))
-    outward = lateral if side == "left" else -lateral
-    adduction_ok = -np.sum(thigh * outward, -1) <= np.sin(np.radians(HIP_ADDUCTION_MAX))
-    return extension_ok & adduction_ok
+def _elbow_flexion(shoulder, elbow, wrist):
+    upper = _unit(elbow - shoulder)
+    lower = _unit(wrist - elbow)
+    return np.degrees(np.arccos(np.clip(_dot(upper, lower), -1.0, 1.0)))
 
 
-def _shoulder_ok(joints, side, elbow=None):
-    _, _, forward = body_frame(joints, "shoulder")
-    elbow = joints[..., J[f"{side}_elbow"], :] if elbow is None else elbow
-    arm = _unit(elbow - joints[..., J[f"{side}_shoulder"], :])
-    return -np.sum(arm * forward, -1) <= np.cos(np.radians(SHOULDER_EXTENSION_CONE))
+def _limit(part: str, frame, at, outward, child):
+    """Whether the joint that a segment of kind `part` ("upper_arm", ...) turns about is within
+    limits with its child joint at `child`. frame(girdle): body_frame's axes; at(name): the
+    posture's joint of that name ("hip", ...) on the segment's side; outward: +1 on the left,
+    -1 on the right (body_frame's lateral points left)."""
+    if part == "upper_arm":
+        arm = _unit(child - at("shoulder"))
+        return -_dot(arm, frame("shoulder")[2]) <= _COS_SHOULDER_CONE
+    if part == "upper_leg":
+        _, lateral, forward = frame("hip")
+        thigh = _unit(child - at("hip"))
+        extension_ok = -_dot(thigh, forward) <= _SIN_HIP_EXTENSION
+        adduction_ok = -_dot(thigh, lateral * outward) <= _SIN_HIP_ADDUCTION
+        return extension_ok & adduction_ok
+    if part == "lower_arm":
+        return _elbow_flexion(at("shoulder"), at("elbow"), child) <= ELBOW_FLEXION_MAX
+    up, _, forward = frame("hip")
+    flexion = _knee_flexion(up, forward, at("hip"), at("knee"), child)
+    lo, hi = KNEE_FLEXION
+    return (flexion >= lo) & (flexion <= hi)
 
 
 def segment_within_limits(joints: np.ndarray, segment: str, child: np.ndarray | None = None) -> np.ndarray:
@@ -132,15 +155,37 @@ def segment_within_limits(joints: np.ndarray, segment: str, child: np.ndarray | 
     if segment == "torso":
         return np.ones((joints if child is None else child[..., None, :]).shape[:-2], dtype=bool)
     side, part = segment.split("_", 1)
-    if part == "upper_arm":
-        return _shoulder_ok(joints, side, child)
-    if part == "upper_leg":
-        return _hip_ok(joints, side, child)
-    if part == "lower_arm":
-        return elbow_flexion(joints, side, child) <= ELBOW_FLEXION_MAX
-    lo, hi = KNEE_FLEXION
-    flexion = knee_flexion(joints, side, child)
-    return (flexion >= lo) & (flexion <= hi)
+    if child is None:
+        child = joints[..., J[f"{side}_{_CHILD_JOINT[part]}"], :]
+    return _limit(part, lambda girdle: body_frame(joints, girdle), lambda name: joints[..., J[f"{side}_{name}"], :],
+                  1.0 if side == "left" else -1.0, child)
+
+
+def stage_within_limits(joints: np.ndarray, segments, children: np.ndarray, frames: dict | None = None) -> np.ndarray:
+    """segment_within_limits(joints, segments[r], children[r]) for every r, at once: one posture
+    (14, 3), children (R, G, 3) -> (R, G). The physical constraint asks this of a stage's limbs on
+    their depth grids: both sides of a joint are tested together, with the same arithmetic element
+    by element (so the same answers). frames: girdle -> body_frame(joints, girdle), filled here as
+    needed; a caller may keep it for another stage while the torso and girdle joints stay put."""
+    ok = np.ones(children.shape[:-1], dtype=bool)
+    frames = {} if frames is None else frames
+
+    def frame(girdle):
+        if girdle not in frames:
+            frames[girdle] = body_frame(joints, girdle)
+        return frames[girdle]
+
+    kinds = {}
+    for r, segment in enumerate(segments):
+        if segment != "torso":
+            side, part = segment.split("_", 1)
+            kinds.setdefault(part, []).append((r, side))
+    for part, members in kinds.items():
+        rows, sides = [r for r, _ in members], [side for _, side in members]
+        ok[rows] = _limit(part, frame, lambda name: joints[[J[f"{side}_{name}"] for side in sides]][:, None, :],
+                          np.array([1.0 if side == "left" else -1.0 for side in sides])[:, None, None],
+                          children[rows])
+    return ok
 
 
 def within_limits(joints: np.ndarray) -> np.ndarray:

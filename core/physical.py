@@ -30,12 +30,12 @@ is not laid flat); girdle="pivotal" copies the pivotal posture's offsets.
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
 from .body import GIRDLE_JOINTS, JOINT_INDEX as J, SEGMENT_NAMES, SEGMENTS
-from .limits import segment_within_limits
+from .limits import segment_within_limits, stage_within_limits
 MIN_COS_BETA1 = 0.2   # a torso pointing almost at the camera would make s unbounded
 _FINE = np.linspace(0.0, 1.0, 21)
 
@@ -97,7 +97,51 @@ def _choose(joints, segment, parent, child, near, far, references, weights, forc
     return near if d_near <= d_far else far
 
 
-def _map_depths(joints, segments, d2, lengths, s, references, weights, forced, opts):
+@dataclass(frozen=True)
+class _MapTerms:
+    """The terms of _map_depths' energy for a figure's segments (rows), which do not depend on
+    where earlier stages put the parent joints, so all stages' are computed at once; the depth grid
+    and its energies with them."""
+    names: list              # the segments' names ("girdle" for a girdle offset)
+    parents: np.ndarray      # (R,) parent joints
+    direction: np.ndarray    # (R, 2) image directions
+    observed: np.ndarray     # (R, 1) image lengths / s
+    squared: np.ndarray      # (R, 1) lengths^2
+    spread_p: np.ndarray     # (R, 1) 2 sigma_p^2
+    spread_r: np.ndarray     # (R, 1, 1) 2 sigma_r^2
+    z_ref: np.ndarray        # (R, 1, K) the references' depths
+    weights: np.ndarray      # (K,)
+    z: np.ndarray            # (R, G) the depth grid
+    flat: np.ndarray         # (R, G) ... its image-plane lengths
+    e: np.ndarray            # (R, G) ... its energies
+
+    @classmethod
+    def of(cls, segments, d2, lengths, s, references, weights, opts):
+        """segments: [(name, parent, child)]; d2 (R, 2) image vectors in pixels; lengths (R,)."""
+        parents, children = (np.array([seg[i] for seg in segments]) for i in (1, 2))
+        norm = np.hypot(d2[:, 0], d2[:, 1])
+        sigma_p = np.hypot(opts.length_noise_px / s, opts.length_noise_rel * lengths)[:, None]
+        sigma_r = (opts.reference_spread * lengths)[:, None, None]
+        z = lengths[:, None] * _grid(opts.grid)
+        terms = cls([n for n, _, _ in segments], parents, d2 / np.where(norm > 0, norm, 1.0)[:, None],
+                    (norm / s)[:, None], lengths[:, None] ** 2, 2 * sigma_p ** 2, 2 * sigma_r ** 2,
+                    (references[:, children, 2] - references[:, parents, 2]).T[:, None, :], weights, z, None, None)
+        flat = terms.projected(z)
+        return replace(terms, flat=flat, e=terms.energy(z, flat))
+
+    def rows(self, part: slice) -> _MapTerms:
+        return _MapTerms(self.names[part], *(getattr(self, f.name)[part] for f in fields(self)[1:8]), self.weights,
+                         self.z[part], self.flat[part], self.e[part])
+
+    def projected(self, z):                              # (R, G) depths -> image-plane lengths
+        return np.sqrt(np.maximum(self.squared - z * z, 0.0))
+
+    def energy(self, z, flat):                           # (R, G) depths and their projected(z) -> (R, G)
+        mix = np.exp(-(z[:, :, None] - self.z_ref) ** 2 / self.spread_r) @ self.weights
+        return (flat - self.observed) ** 2 / self.spread_p - np.log(np.maximum(mix, 1e-300))
+
+
+def _map_depths(joints, terms: _MapTerms, forced, refine: int, limits: bool, frames: dict):
     """The most probable segment vectors given the figure and the references (beyond the paper).
 
     Eq. (5) trusts the image length exactly, so 2 px of noise or a little
@@ -110,49 +154,29 @@ def _map_depths(joints, segments, d2, lengths, s, references, weights, forced, o
     as a mixture), over depths the joint limits allow; the image direction is
     kept exactly.
 
-    segments: [(name, parent, child)] of one stage, none of which moves a joint another's
-    limits look at (the girdle, the upper limbs, the lower limbs), so all are solved at once.
-    d2 (R, 2) image vectors in pixels, lengths (R,), forced [+1, -1 or None]. Returns (R, 3).
+    terms: the rows of one stage, none of which moves a joint another's limits look at (the
+    girdle, the upper limbs, the lower limbs), so all are solved at once; forced [+1, -1 or None].
+    limits: whether they have joint limits (the limbs; not the torso and girdle), frames the
+    body frames they are tested in (core.limits.stage_within_limits). Returns (R, 3).
     """
-    names = [n for n, _, _ in segments]
-    parents, children = (np.array([seg[i] for seg in segments]) for i in (1, 2))
-    rows = np.arange(len(segments))
-    norm = np.hypot(d2[:, 0], d2[:, 1])
-    observed = norm / s
-    direction = d2 / np.where(norm > 0, norm, 1.0)[:, None]
-    sigma_p = np.hypot(opts.length_noise_px / s, opts.length_noise_rel * lengths)[:, None]
-    sigma_r = (opts.reference_spread * lengths)[:, None, None]
-    z_ref = (references[:, children, 2] - references[:, parents, 2]).T[:, None, :]     # (R, 1, K)
-    limited = [n not in ("torso", "girdle") for n in names]    # the torso and girdle have no limits
-
-    def energy(z):                                       # (R, G) depths -> (R, G)
-        projected = np.sqrt(np.maximum(lengths[:, None] ** 2 - z * z, 0.0))
-        mix = np.exp(-(z[:, :, None] - z_ref) ** 2 / (2 * sigma_r ** 2)) @ weights
-        return (projected - observed[:, None]) ** 2 / (2 * sigma_p ** 2) - np.log(np.maximum(mix, 1e-300))
-
-    def allowed(z):                                      # (R, G) -> (R, G): each segment at its own depths
-        if not any(limited):
-            return np.ones(z.shape, dtype=bool)
-        projected = np.sqrt(np.maximum(lengths[:, None] ** 2 - z * z, 0.0))
-        child = np.concatenate([joints[parents, None, :2] + direction[:, None] * projected[..., None],
-                                (joints[parents, 2][:, None] + z)[..., None]], axis=-1)     # (R, G, 3)
-        return np.stack([segment_within_limits(joints, n, c) if lim else np.ones(z.shape[1], dtype=bool)
-                         for n, c, lim in zip(names, child, limited)])
-
-    z = lengths[:, None] * _grid(opts.grid)
-    e = energy(z)
-    ok = allowed(z)
-    ok |= ~ok.any(1, keepdims=True)  # where no depth is within the limits, the limits cannot choose
-    e = np.where(ok, e, np.inf)
+    rows = np.arange(len(terms.names))
+    z, e = terms.z, terms.e
+    if limits:                     # each segment's limits at its own grid depths
+        child = np.concatenate([joints[terms.parents, None, :2] + terms.direction[:, None] * terms.flat[..., None],
+                                (joints[terms.parents, 2][:, None] + z)[..., None]], axis=-1)     # (R, G, 3)
+        ok = stage_within_limits(joints, terms.names, child, frames)
+        ok |= ~ok.any(1, keepdims=True)  # where no depth is within the limits, the limits cannot choose
+        e = np.where(ok, e, np.inf)
     i = e.argmin(1)
-    # refine between the best grid depth's neighbours within the limits (the limits are taken to
-    # hold between two grid depths that pass them): finer grids, then a parabola's vertex
-    last = z.shape[1] - 1
-    lo = z[rows, np.where(ok[rows, np.maximum(i - 1, 0)], np.maximum(i - 1, 0), i)]
-    hi = z[rows, np.where(ok[rows, np.minimum(i + 1, last)], np.minimum(i + 1, last), i)]
-    for _ in range(opts.refine):
+    below, above = np.maximum(i - 1, 0), np.minimum(i + 1, z.shape[1] - 1)
+    if limits:   # refine between the best grid depth's neighbours within the limits (the limits are
+        # taken to hold between two grid depths that pass them)
+        below, above = np.where(ok[rows, below], below, i), np.where(ok[rows, above], above, i)
+    # refine: finer grids, then a parabola's vertex
+    lo, hi = z[rows, below], z[rows, above]
+    for _ in range(refine):
         z = lo[:, None] + (hi - lo)[:, None] * _FINE
-        e = energy(z)
+        e = terms.energy(z, terms.projected(z))
         i = e.argmin(1)
         lo, hi = z[rows, np.maximum(i - 1, 0)], z[rows, np.minimum(i + 1, len(_FINE) - 1)]
     z_best = z[rows, i]
@@ -160,11 +184,10 @@ def _map_depths(joints, segments, d2, lengths, s, references, weights, forced, o
     e0, e1, e2 = e[rows, c - 1], e[rows, c], e[rows, c + 1]
     curve = e0 - 2 * e1 + e2
     with np.errstate(invalid="ignore"):
-        vertex = z[rows, c] + 0.5 * (e0 - e2) / np.where(curve > 0, curve, 1.0) * (z[rows, c + 1] - z[rows, c])
-        better = (i == c) & (curve > 0) & (energy(vertex[:, None])[:, 0] <= e1)
-    z_best = np.where(better, vertex, z_best)
-    vec = np.concatenate([direction * np.sqrt(np.maximum(lengths ** 2 - z_best ** 2, 0.0))[:, None],
-                          z_best[:, None]], axis=1)
+        vertex = (z[rows, c] + 0.5 * (e0 - e2) / np.where(curve > 0, curve, 1.0) * (z[rows, c + 1] - z[rows, c]))[:, None]
+        better = (i == c) & (curve > 0) & (terms.energy(vertex, terms.projected(vertex))[:, 0] <= e1)
+    z_best = np.where(better, vertex[:, 0], z_best)[:, None]
+    vec = np.concatenate([terms.direction * terms.projected(z_best), z_best], axis=1)
     flip = np.array([f in (1, -1) and v * f < 0 for f, v in zip(forced, vec[:, 2])])
     vec[flip, 2] *= -1               # the user's flip: the same lean, mirrored in depth
     return vec
@@ -221,25 +244,35 @@ def reconstruct_physical(points: np.ndarray, visible: np.ndarray, lengths: np.nd
             flat.append(name)
         return _choose(out, name, parent, child, near, far, references, weights, opts.depth_signs.get(name))
 
-    def map_depths(rows, d2, length, forced):
-        vecs = _map_depths(out, rows, np.array(d2), np.array(length), s, references, weights, forced, opts)
-        flat.extend(name for (name, _, _), vec in zip(rows, vecs) if name != "girdle" and vec[2] == 0.0)
+    frames = {}                    # the limbs' body frames, once the torso and girdle are placed
+
+    def map_depths(terms, forced, limits):
+        vecs = _map_depths(out, terms, forced, opts.refine, limits, frames)
+        flat.extend(name for name, vec in zip(terms.names, vecs) if name != "girdle" and vec[2] == 0.0)
         return vecs
 
-    # the torso, then the girdle joints it carries, then the limbs (Sec. 3.2.1's order)
+    # the torso, then the girdle joints it carries, then the limbs (Sec. 3.2.1's order); the limbs
+    # in two stages whose segments do not limit one another, so each stage is solved at once
     girdle = [(J[a], J[g]) for a, g in GIRDLE_JOINTS]
     offsets = [pivotal[g] - pivotal[a] for a, g in girdle]
     seen = [i for i, (_, g) in enumerate(girdle) if opts.girdle == "figure" and visible[g]]
     d_girdle = [points[girdle[i][1]] - points[girdle[i][0]] for i in seen]
+    stages = [[j for j in stage if visible[segment(j)[1]] and visible[segment(j)[2]]]
+              for stage in ((1, 2, 3, 4), (5, 6, 7, 8))]      # the limbs shown
+    d_limbs = [[points[segment(j)[2]] - points[segment(j)[1]] for j in shown] for shown in stages]
     if opts.depth == "map":          # the torso and the girdle offsets have no limits: one stage
         # A girdle offset's length is the person's, not the library's (rigs and people differ most
         # there: hips hung lower or wider, shoulders above or below the neck): the figure shows its
         # extent in the image, the references its depth.
         own = [np.hypot(np.hypot(*d) / s, np.dot(weights, references[:, g, 2] - references[:, a, 2]))
                for d, (a, g) in zip(d_girdle, (girdle[i] for i in seen))]
-        vecs = map_depths([segment(0)] + [("girdle", *girdle[i]) for i in seen], [d_torso] + d_girdle,
-                          [lengths[0]] + own,
-                          [opts.depth_signs.get("torso")] + [None] * len(seen))
+        limbs = stages[0] + stages[1]
+        terms = _MapTerms.of([segment(0)] + [("girdle", *girdle[i]) for i in seen] + [segment(j) for j in limbs],
+                             np.array([d_torso] + d_girdle + d_limbs[0] + d_limbs[1]),
+                             np.array([lengths[0]] + own + list(lengths[limbs])), s, references, weights, opts)
+        ends = np.cumsum([1 + len(seen)] + [len(shown) for shown in stages])
+        vecs = map_depths(terms.rows(slice(0, ends[0])), [opts.depth_signs.get("torso")] + [None] * len(seen),
+                          False)
         place(0, vecs[0])
         for i, vec in zip(seen, vecs[1:]):
             offsets[i] = vec
@@ -250,15 +283,12 @@ def reconstruct_physical(points: np.ndarray, visible: np.ndarray, lengths: np.nd
             offsets[i] = near if far is None or np.sign(offsets[i][2]) >= 0 else far
     for (a, g), offset in zip(girdle, offsets):
         out[g] = out[a] + offset
-    # the limbs: the segments of a stage do not limit one another, so each stage is solved at once
-    for stage in ((1, 2, 3, 4), (5, 6, 7, 8)):
-        shown = [j for j in stage if visible[segment(j)[1]] and visible[segment(j)[2]]]
+    for n, (stage, shown, d2) in enumerate(zip(((1, 2, 3, 4), (5, 6, 7, 8)), stages, d_limbs)):
         for j in (j for j in stage if j not in shown):
             place(j, pivotal_direction(j))
-        d2 = [points[segment(j)[2]] - points[segment(j)[1]] for j in shown]
         if opts.depth == "map" and shown:
-            vecs = map_depths([segment(j) for j in shown], d2, lengths[shown],
-                              [opts.depth_signs.get(SEGMENT_NAMES[j]) for j in shown])
+            vecs = map_depths(terms.rows(slice(ends[n], ends[n + 1])),
+                              [opts.depth_signs.get(SEGMENT_NAMES[j]) for j in shown], True)
         else:
             vecs = [paper_depth(j, d) for j, d in zip(shown, d2)]
         for j, vec in zip(shown, vecs):

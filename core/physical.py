@@ -66,6 +66,12 @@ class PhysicalResult:
     flat: list                  # segments laid flat because Eq. (4)'s argument exceeded 1
 
 
+def _sign(z) -> int:
+    """int(np.sign(np.round(z, 12))) (zero within 5e-13), without numpy's slow rounding of a scalar."""
+    z = float(z) * 1e12
+    return int(z > 0.5) - int(z < -0.5)
+
+
 def _depth_candidates(d2, length, s):
     """The two candidate 3D vectors (Eq. 5) of a segment with image vector d2 (pixels)."""
     l_f = float(np.hypot(*d2))
@@ -180,7 +186,7 @@ def _map_depths(joints, terms: _MapTerms, forced, refine: int, limits: bool, fra
         i = e.argmin(1)
         lo, hi = z[rows, np.maximum(i - 1, 0)], z[rows, np.minimum(i + 1, len(_FINE) - 1)]
     z_best = z[rows, i]
-    c = np.clip(i, 1, z.shape[1] - 2)
+    c = np.minimum(np.maximum(i, 1), z.shape[1] - 2)
     e0, e1, e2 = e[rows, c - 1], e[rows, c], e[rows, c + 1]
     curve = e0 - 2 * e1 + e2
     with np.errstate(invalid="ignore"):
@@ -188,8 +194,9 @@ def _map_depths(joints, terms: _MapTerms, forced, refine: int, limits: bool, fra
         better = (i == c) & (curve > 0) & (terms.energy(vertex, terms.projected(vertex))[:, 0] <= e1)
     z_best = np.where(better, vertex[:, 0], z_best)[:, None]
     vec = np.concatenate([terms.direction * terms.projected(z_best), z_best], axis=1)
-    flip = np.array([f in (1, -1) and v * f < 0 for f, v in zip(forced, vec[:, 2])])
-    vec[flip, 2] *= -1               # the user's flip: the same lean, mirrored in depth
+    for r, f in enumerate(forced):
+        if f in (1, -1) and vec[r, 2] * f < 0:
+            vec[r, 2] *= -1          # the user's flip: the same lean, mirrored in depth
     return vec
 
 
@@ -227,7 +234,7 @@ def reconstruct_physical(points: np.ndarray, visible: np.ndarray, lengths: np.nd
     def place(j, vec):
         name, parent, child = segment(j)
         out[child] = out[parent] + vec
-        signs[name] = int(np.sign(np.round(vec[2], 12)))
+        signs[name] = _sign(vec[2])
 
     def pivotal_direction(j):                            # a hidden segment
         name, parent, child = segment(j)

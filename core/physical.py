@@ -91,10 +91,7 @@ def _choose(joints, segment, parent, child, near, far, references, weights, forc
         return near
     if forced in (1, -1):
         return near if forced == 1 else far
-    trial = np.repeat(joints[None], 2, axis=0)
-    trial[0, child] = joints[parent] + near
-    trial[1, child] = joints[parent] + far
-    ok = segment_within_limits(trial, segment)
+    ok = segment_within_limits(joints, segment, np.stack([joints[parent] + near, joints[parent] + far]))
     if ok[0] != ok[1]:
         return near if ok[0] else far
     ref = references[:, child] - references[:, parent]

@@ -29,6 +29,8 @@ works on whole arrays at once.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from .body import JOINT_INDEX as J, SEGMENT_NAMES
@@ -44,20 +46,25 @@ _COS_HIP_ROTATION = np.cos(np.radians(HIP_ROTATION_MAX))
 _SIN_HIP_EXTENSION = np.sin(np.radians(HIP_EXTENSION_MAX))
 _SIN_HIP_ADDUCTION = np.sin(np.radians(HIP_ADDUCTION_MAX))
 _COS_SHOULDER_CONE = np.cos(np.radians(SHOULDER_EXTENSION_CONE))
+_NEXT, _AFTER = np.array([1, 2, 0]), np.array([2, 0, 1])     # the axes after each, cyclically
 _CHILD_JOINT = {"upper_arm": "elbow", "lower_arm": "wrist", "upper_leg": "knee", "lower_leg": "ankle"}
 
 
 def _cross(a, b):
-    """np.cross for (..., 3) arrays, without its axis shuffling (this runs in the inner loop)."""
-    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
-                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
-                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+    """np.cross for (..., 3) arrays, without its axis shuffling (this runs in the inner loop):
+    a_y b_z - a_z b_y, a_z b_x - a_x b_z, a_x b_y - a_y b_x."""
+    return a.take(_NEXT, -1) * b.take(_AFTER, -1) - a.take(_AFTER, -1) * b.take(_NEXT, -1)
 
 
 def _dot(a, b, keepdims=False):
     """The dot products of (..., 3) arrays (np.sum's and np.linalg.norm's own reduction, without
     their Python wrappers: this runs in the inner loop)."""
     return np.add.reduce(a * b, -1, keepdims=keepdims)
+
+
+def _within_one(x):
+    """np.clip(x, -1, 1), without its Python wrapper."""
+    return np.minimum(np.maximum(x, -1.0), 1.0)
 
 
 def _unit(v):
@@ -106,7 +113,7 @@ def _knee_flexion(up, forward, hip, knee, ankle):
     swung = back * cos + _cross(k, back) * sin + k * _dot(k, back, keepdims=True) * (1 - cos)
     swung = np.where(sin > 1e-9, swung, np.where(cos > 0, back, -back))   # thigh straight down, or up
     bend = shank - _dot(shank, thigh, keepdims=True) * thigh
-    angle = np.degrees(np.arccos(np.clip(_dot(thigh, shank), -1.0, 1.0)))
+    angle = np.degrees(np.arccos(_within_one(_dot(thigh, shank))))
     toward_back = _dot(_unit(bend), swung) >= _COS_HIP_ROTATION
     return np.where(toward_back, angle, -angle)
 
@@ -120,7 +127,7 @@ def elbow_flexion(joints: np.ndarray, side: str, wrist: np.ndarray | None = None
 def _elbow_flexion(shoulder, elbow, wrist):
     upper = _unit(elbow - shoulder)
     lower = _unit(wrist - elbow)
-    return np.degrees(np.arccos(np.clip(_dot(upper, lower), -1.0, 1.0)))
+    return np.degrees(np.arccos(_within_one(_dot(upper, lower))))
 
 
 def _limit(part: str, frame, at, outward, child):
@@ -175,17 +182,29 @@ def stage_within_limits(joints: np.ndarray, segments, children: np.ndarray, fram
             frames[girdle] = body_frame(joints, girdle)
         return frames[girdle]
 
+    for part, rows, sides, outward in _stage_kinds(tuple(segments)):
+        ok[rows] = _limit(part, frame, lambda name: joints[sides[name]][:, None, :], outward, children[rows])
+    return ok
+
+
+@functools.lru_cache(maxsize=64)
+def _stage_kinds(segments: tuple) -> list:
+    """stage_within_limits' segments by kind of joint: (part, their rows (a slice where they are
+    adjacent), name -> their sides' joints of that name, +1/-1 outward per side)."""
     kinds = {}
     for r, segment in enumerate(segments):
         if segment != "torso":
             side, part = segment.split("_", 1)
             kinds.setdefault(part, []).append((r, side))
+    out = []
     for part, members in kinds.items():
         rows, sides = [r for r, _ in members], [side for _, side in members]
-        ok[rows] = _limit(part, frame, lambda name: joints[[J[f"{side}_{name}"] for side in sides]][:, None, :],
-                          np.array([1.0 if side == "left" else -1.0 for side in sides])[:, None, None],
-                          children[rows])
-    return ok
+        if rows == list(range(rows[0], rows[-1] + 1)):
+            rows = slice(rows[0], rows[-1] + 1)
+        joints = {name: np.array([J[f"{side}_{name}"] for side in sides])
+                  for name in ("shoulder", "elbow", "hip", "knee")}
+        out.append((part, rows, joints, np.array([1.0 if side == "left" else -1.0 for side in sides])[:, None, None]))
+    return out
 
 
 def within_limits(joints: np.ndarray) -> np.ndarray:

@@ -47,6 +47,8 @@ _SIN_HIP_EXTENSION = np.sin(np.radians(HIP_EXTENSION_MAX))
 _SIN_HIP_ADDUCTION = np.sin(np.radians(HIP_ADDUCTION_MAX))
 _COS_SHOULDER_CONE = np.cos(np.radians(SHOULDER_EXTENSION_CONE))
 _NEXT, _AFTER = np.array([1, 2, 0]), np.array([2, 0, 1])     # the axes after each, cyclically
+_GIRDLES = ("shoulder", "hip")
+_LEFT_GIRDLES, _RIGHT_GIRDLES = ([J[f"{side}_{g}"] for g in _GIRDLES] for side in ("left", "right"))
 _CHILD_JOINT = {"upper_arm": "elbow", "lower_arm": "wrist", "upper_leg": "knee", "lower_leg": "ankle"}
 
 
@@ -79,9 +81,19 @@ def body_frame(joints: np.ndarray, girdle: str):
     shoulder line (girdle="shoulder") made perpendicular to up; forward = left x up.
     """
     up = _unit(joints[..., J["neck"], :] - joints[..., J["pelvis"], :])
-    lateral = joints[..., J[f"left_{girdle}"], :] - joints[..., J[f"right_{girdle}"], :]
+    return _frame(up, joints[..., J[f"left_{girdle}"], :] - joints[..., J[f"right_{girdle}"], :])
+
+
+def _frame(up, lateral):
     lateral = _unit(lateral - _dot(lateral, up, keepdims=True) * up)
     return up, lateral, _cross(lateral, up)
+
+
+def _body_frames(joints: np.ndarray) -> dict:
+    """girdle -> body_frame(joints, girdle) of one posture (14, 3), both girdles computed together."""
+    up = _unit(joints[J["neck"]] - joints[J["pelvis"]])
+    _, lateral, forward = _frame(up, joints[_LEFT_GIRDLES] - joints[_RIGHT_GIRDLES])
+    return {girdle: (up, lateral[n], forward[n]) for n, girdle in enumerate(_GIRDLES)}
 
 
 def knee_flexion(joints: np.ndarray, side: str, ankle: np.ndarray | None = None) -> np.ndarray:
@@ -172,14 +184,15 @@ def stage_within_limits(joints: np.ndarray, segments, children: np.ndarray, fram
     """segment_within_limits(joints, segments[r], children[r]) for every r, at once: one posture
     (14, 3), children (R, G, 3) -> (R, G). The physical constraint asks this of a stage's limbs on
     their depth grids: both sides of a joint are tested together, with the same arithmetic element
-    by element (so the same answers). frames: girdle -> body_frame(joints, girdle), filled here as
-    needed; a caller may keep it for another stage while the torso and girdle joints stay put."""
+    by element (so the same answers). frames: girdle -> body_frame(joints, girdle), filled here
+    (both girdles) if empty; a caller may keep it for another stage while the torso and girdle
+    joints stay put."""
     ok = np.ones(children.shape[:-1], dtype=bool)
     frames = {} if frames is None else frames
 
     def frame(girdle):
-        if girdle not in frames:
-            frames[girdle] = body_frame(joints, girdle)
+        if not frames:
+            frames.update(_body_frames(joints))
         return frames[girdle]
 
     for part, rows, sides, outward in _stage_kinds(tuple(segments)):

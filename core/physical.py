@@ -111,7 +111,7 @@ class _MapTerms:
     observed: np.ndarray     # (R, 1) image lengths / s
     squared: np.ndarray      # (R, 1) lengths^2
     spread_p: np.ndarray     # (R, 1) 2 sigma_p^2
-    spread_r: np.ndarray     # (R, 1, 1) 2 sigma_r^2
+    spread_r: np.ndarray     # (R, 1, 1) -2 sigma_r^2 (negative: -x / y is x / -y, one operation fewer)
     z_ref: np.ndarray        # (R, 1, K) the references' depths
     weights: np.ndarray      # (K,)
     z: np.ndarray            # (R, G) the depth grid
@@ -127,7 +127,7 @@ class _MapTerms:
         sigma_r = (opts.reference_spread * lengths)[:, None, None]
         z = lengths[:, None] * _grid(opts.grid)
         terms = cls([n for n, _, _ in segments], parents, d2 / np.where(norm > 0, norm, 1.0)[:, None],
-                    (norm / s)[:, None], lengths[:, None] ** 2, 2 * sigma_p ** 2, 2 * sigma_r ** 2,
+                    (norm / s)[:, None], lengths[:, None] ** 2, 2 * sigma_p ** 2, -2 * sigma_r ** 2,
                     (references[:, children, 2] - references[:, parents, 2]).T[:, None, :], weights, z, None, None)
         flat = terms.projected(z)
         return replace(terms, flat=flat, e=terms.energy(z, flat))
@@ -140,7 +140,7 @@ class _MapTerms:
         return np.sqrt(np.maximum(self.squared - z * z, 0.0))
 
     def energy(self, z, flat):                           # (R, G) depths and their projected(z) -> (R, G)
-        mix = np.exp(-(z[:, :, None] - self.z_ref) ** 2 / self.spread_r) @ self.weights
+        mix = np.exp((z[:, :, None] - self.z_ref) ** 2 / self.spread_r) @ self.weights
         return (flat - self.observed) ** 2 / self.spread_p - np.log(np.maximum(mix, 1e-300))
 
 
@@ -213,16 +213,19 @@ def reconstruct_physical(points: np.ndarray, visible: np.ndarray, lengths: np.nd
     """
     out = np.zeros((14, 3))
     signs, flat = {}, []
-    piv_torso = pivotal[J["neck"]] - pivotal[J["pelvis"]]
-    cos_b1 = max(np.hypot(piv_torso[0], piv_torso[1]) / np.linalg.norm(piv_torso), MIN_COS_BETA1)
-    d_torso = points[J["neck"]] - points[J["pelvis"]]
     if references is None:
         references, weights = pivotal[None], np.ones(1)
-    if scale is None and opts.beta1 == "references":
-        ref_torso = references[:, J["neck"]] - references[:, J["pelvis"]]
-        cos_b1 = np.dot(weights, np.maximum(np.hypot(ref_torso[:, 0], ref_torso[:, 1])
-                                            / np.linalg.norm(ref_torso, axis=1), MIN_COS_BETA1))
-    s = float(np.hypot(*d_torso) / (lengths[0] * cos_b1)) if scale is None else float(scale)  # Eq. (3), j = 1
+    d_torso = points[J["neck"]] - points[J["pelvis"]]
+    if scale is None:                    # Eq. (3), j = 1
+        if opts.beta1 == "references":
+            ref_torso = references[:, J["neck"]] - references[:, J["pelvis"]]
+            cos_b1 = np.dot(weights, np.maximum(np.hypot(ref_torso[:, 0], ref_torso[:, 1])
+                                                / np.linalg.norm(ref_torso, axis=1), MIN_COS_BETA1))
+        else:
+            piv_torso = pivotal[J["neck"]] - pivotal[J["pelvis"]]
+            cos_b1 = max(np.hypot(piv_torso[0], piv_torso[1]) / np.linalg.norm(piv_torso), MIN_COS_BETA1)
+        scale = np.hypot(*d_torso) / (lengths[0] * cos_b1)
+    s = float(scale)
 
     def segment(j):
         name, parent, child = SEGMENTS[j]

@@ -214,9 +214,9 @@ def _stage_kinds(segments: tuple) -> list:
         rows, sides = [r for r, _ in members], [side for _, side in members]
         if rows == list(range(rows[0], rows[-1] + 1)):
             rows = slice(rows[0], rows[-1] + 1)
-        joints = {name: np.array([J[f"{side}_{name}"] for side in sides])
+        at = {name: np.array([J[f"{side}_{name}"] for side in sides])
                   for name in ("shoulder", "elbow", "hip", "knee")}
-        out.append((part, rows, joints, np.array([1.0 if side == "left" else -1.0 for side in sides])[:, None, None]))
+        out.append((part, rows, at, np.array([1.0 if side == "left" else -1.0 for side in sides])[:, None, None]))
     return out
 
 

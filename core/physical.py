@@ -133,8 +133,9 @@ class _MapTerms:
         return replace(terms, flat=flat, e=terms.energy(z, flat))
 
     def rows(self, part: slice) -> _MapTerms:
-        return _MapTerms(self.names[part], *(getattr(self, f.name)[part] for f in fields(self)[1:8]), self.weights,
-                         self.z[part], self.flat[part], self.e[part])
+        """The terms of the rows `part` (one stage's), as views."""
+        return _MapTerms(**{f.name: getattr(self, f.name) if f.name == "weights" else getattr(self, f.name)[part]
+                            for f in fields(self)})
 
     def projected(self, z):                              # (R, G) depths -> image-plane lengths
         return np.sqrt(np.maximum(self.squared - z * z, 0.0))
@@ -170,12 +171,12 @@ def _map_depths(joints, terms: _MapTerms, forced, refine: int, limits: bool, fra
         ok = stage_within_limits(joints, terms.names, child, frames)
         ok |= ~ok.any(1, keepdims=True)  # where no depth is within the limits, the limits cannot choose
         e = np.where(ok, e, np.inf)
+    # refine between the best grid depth's neighbours within the limits (the limits are taken to
+    # hold between two grid depths that pass them): finer grids, then a parabola's vertex
     i = e.argmin(1)
     below, above = np.maximum(i - 1, 0), np.minimum(i + 1, z.shape[1] - 1)
-    if limits:   # refine between the best grid depth's neighbours within the limits (the limits are
-        # taken to hold between two grid depths that pass them)
+    if limits:
         below, above = np.where(ok[rows, below], below, i), np.where(ok[rows, above], above, i)
-    # refine: finer grids, then a parabola's vertex
     lo, hi = z[rows, below], z[rows, above]
     for _ in range(refine):
         z = lo[:, None] + (hi - lo)[:, None] * _FINE

@@ -5,6 +5,11 @@ import traceback
 from ...core.errors import BadInput
 
 
+def frame_or_current(context, frame: int) -> int:
+    """An operator's frame property: -1 means the scene's current frame."""
+    return context.scene.frame_current if frame < 0 else frame
+
+
 def guarded(op, fn, *args, **kwargs):
     """Run fn; on BadInput report it and cancel. Returns {'FINISHED'} or {'CANCELLED'}."""
     try:

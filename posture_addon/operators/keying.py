@@ -7,7 +7,7 @@ from ...core.errors import BadInput
 from .. import keying
 from ..reconstruction import target_armature
 from ..rigs import resolve_mapping
-from ._base import guarded
+from ._base import frame_or_current, guarded
 
 
 class POSTURE_OT_insert_keyframe(bpy.types.Operator):
@@ -22,7 +22,7 @@ class POSTURE_OT_insert_keyframe(bpy.types.Operator):
         def run():
             ob = target_armature(context)
             mapping = resolve_mapping(ob)
-            frame = context.scene.frame_current if self.frame < 0 else self.frame
+            frame = frame_or_current(context, self.frame)
             keying.insert_pose_keyframe(ob, mapping.bones(), frame)
             return f"Keyed {ob.name} at frame {frame}"
         return guarded(self, run)

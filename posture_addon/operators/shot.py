@@ -10,12 +10,8 @@ from ...core.errors import BadInput
 from ...core.figure import load_figure
 from .. import scene as sc
 from .. import detected, shot, tracking
-from ._base import guarded
+from ._base import frame_or_current, guarded
 from .figure_io import figure_size, set_up_reference
-
-
-def _frame(context, frame):
-    return context.scene.frame_current if frame < 0 else frame
 
 
 class POSTURE_OT_key_markers(bpy.types.Operator):
@@ -32,7 +28,7 @@ class POSTURE_OT_key_markers(bpy.types.Operator):
             scene = context.scene
             plane = sc.image_plane(scene)
             points = sc.read_markers(scene, plane)
-            frame = _frame(context, self.frame)
+            frame = frame_or_current(context, self.frame)
             shot.key_markers(scene, [frame], points[None], plane)
             return f"Markers keyed at frame {frame}"
         return guarded(self, run)
@@ -49,7 +45,7 @@ class POSTURE_OT_skip_frame(bpy.types.Operator):
 
     def execute(self, context):
         def run():
-            frame = _frame(context, self.frame)
+            frame = frame_or_current(context, self.frame)
             shot.set_skipped(context.scene, [frame], self.skip)
             return f"Frame {frame} {'skipped' if self.skip else 'used again'}"
         return guarded(self, run)

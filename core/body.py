@@ -106,6 +106,14 @@ def view_rotation(theta: float) -> np.ndarray:
     return np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])
 
 
+def pitch_rotation(pitch: float) -> np.ndarray:
+    """The 3x3 matrix taking the level camera frame to that of a camera pitched down by `pitch`
+    radians about its x axis: y_c = (0, cos, -sin), z_c = (0, sin, cos) (toward the camera), so the
+    person's up leans toward a camera looking down (core.pitch)."""
+    c, s = math.cos(pitch), math.sin(pitch)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
 def camera_direction(theta: float) -> np.ndarray:
     """c = (sin theta, 0, cos theta): from the person toward the camera."""
     return np.array([math.sin(theta), 0.0, math.cos(theta)])

@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from .body import (JOINT_INDEX as J, JOINTS, PERSON_HEIGHT, SEGMENT_INDEX, SEGMENT_NAMES, facing_angle, rebuild,
-                   segment_vectors, view_rotation, yaw_matrices)
+                   pitch_rotation, segment_vectors, view_rotation, yaw_matrices)
 from .errors import BadInput
 from .figure import Figure
 from .io import write_atomic
@@ -98,10 +98,7 @@ def camera_frame_truth(joints: np.ndarray, theta: float, pitch: float = 0.0) -> 
     centred = joints - joints[J["pelvis"]]
     facing_plus_z = centred @ yaw_matrices(-facing_angle(joints)).T
     level = facing_plus_z @ view_rotation(theta).T
-    if pitch == 0.0:
-        return level
-    c, s = np.cos(pitch), np.sin(pitch)      # z_c = (0, sin, cos) toward the camera, y_c = (0, cos, -sin)
-    return level @ np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]]).T
+    return level if pitch == 0.0 else level @ pitch_rotation(pitch).T
 
 
 def focal_length(view: View, height: float) -> float:

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .body import pitch_rotation
 from .rerank import pitched_residuals
 
 
@@ -37,21 +38,14 @@ class PitchOptions:
     pool: int = 256                   # re-ranked at the pitch: the level fits' best this many (0: all)
 
 
-def rotation(pitch: float) -> np.ndarray:
-    """(3, 3): the level camera frame to that of a camera pitched down by `pitch` radians about its
-    x axis (CONTRACT §2's frame: y up, z toward the camera; up leans toward a camera looking down)."""
-    c, s = np.cos(pitch), np.sin(pitch)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
-
-
 def turned(joints: np.ndarray, pitch: float) -> np.ndarray:
     """Postures (..., 14, 3) in a level camera's frame, as the pitched camera sees them."""
-    return joints if pitch == 0.0 else joints @ rotation(pitch).T
+    return joints if pitch == 0.0 else joints @ pitch_rotation(pitch).T
 
 
 def levelled(joints: np.ndarray, pitch: float) -> np.ndarray:
     """turned's inverse: postures seen by the pitched camera, in the level camera's frame."""
-    return joints if pitch == 0.0 else joints @ rotation(pitch)
+    return joints if pitch == 0.0 else joints @ pitch_rotation(pitch)
 
 
 def most_probable(energy: np.ndarray, opts: PitchOptions = PitchOptions()) -> float:

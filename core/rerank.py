@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .body import GIRDLE_JOINTS, JOINT_INDEX as J, SEGMENT_CHILD, SEGMENT_PARENT, rebuild, view_angle
+from .body import GIRDLE_JOINTS, JOINT_INDEX as J, SEGMENT_CHILD, SEGMENT_PARENT, pitch_rotation, rebuild, view_angle
 
 
 @dataclass(frozen=True)
@@ -245,10 +245,9 @@ def rerank_figures(library, figures: list, opts: RerankOptions = RerankOptions()
                           np.frombuffer(lengths), girdle[mine])
     rot_c, rot_s = np.cos(t)[:, None], np.sin(t)[:, None]
     cam = np.stack([b[..., 0] * rot_c - b[..., 2] * rot_s, b[..., 1], b[..., 0] * rot_s + b[..., 2] * rot_c], -1)
-    if any(pitch):           # and seen by the pitched camera (core.pitch.turned)
-        p = np.array(pitch)[figure_of][:, None]
-        cp, sp = np.cos(p), np.sin(p)
-        cam = np.stack([cam[..., 0], cp * cam[..., 1] - sp * cam[..., 2], sp * cam[..., 1] + cp * cam[..., 2]], -1)
+    for f, p in enumerate(pitch):       # and seen by a pitched camera (core.pitch.turned)
+        if p:
+            cam[figure_of == f] = cam[figure_of == f] @ pitch_rotation(p).T
     return [Fit(postures[n], t[n], sc[n], res[n], cam[n], _weights(res[n], opts.temperature), near)
             for n, near in zip((figure_of == f for f in range(len(figures))), nears)]
 

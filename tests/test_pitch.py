@@ -6,14 +6,14 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from core.body import JOINT_INDEX as J, SEGMENT_NAMES, plane_to_pixels, view_rotation
+from core.body import JOINT_INDEX as J, SEGMENT_NAMES, pitch_rotation, plane_to_pixels, view_rotation
 from core.errors import BadInput
 from core.body import facing_angle, yaw_matrices
 from core.evaluate import camera_frame_truth
 from core.figure import Figure, figure_to_dict, parse_figure
 from core.library import PostureLibrary
 from core.metrics import depth_sign_counts
-from core.pitch import PitchOptions, grid_deg, levelled, most_probable, reference_energy, rotation, turned
+from core.pitch import PitchOptions, grid_deg, levelled, most_probable, reference_energy, turned
 from core.reconstruct import Options, reconstruct, resolve, result_to_dict
 from tests.postures import random_postures, segment_length
 
@@ -43,7 +43,7 @@ def test_rotation_is_the_protocols_pitched_camera():
     assert up[2] == pytest.approx(math.sin(math.radians(15))) and up[1] == pytest.approx(math.cos(math.radians(15)))
     joints = random_postures(3, seed=5)
     assert np.allclose(levelled(turned(joints, 0.3), 0.3), joints)
-    assert np.allclose(rotation(0.2) @ rotation(-0.2), np.eye(3))
+    assert np.allclose(pitch_rotation(0.2) @ pitch_rotation(-0.2), np.eye(3))
     facing = random_postures(1, seed=6)[0]
     level = (facing - facing[J["pelvis"]]) @ yaw_matrices(-facing_angle(facing)).T
     assert np.allclose(camera_frame_truth(facing, 0.0, 0.25), turned(level, 0.25))

@@ -22,7 +22,7 @@ import numpy as np
 
 from .body import JOINT_INDEX, JOINTS, N_VIEWS
 from .errors import BadInput, shown_path
-from .figure import FORMAT
+from .figure import FORMAT, IMAGE_MARGIN
 from .io import write_atomic
 
 DETECTOR = "mediapipe==0.10.21"
@@ -226,12 +226,12 @@ def root_direction(world) -> int | str:
     their forward f = l x up = (-l_z, 0, l_x). The camera lies at theta from f toward l:
     theta = atan2(c.l, c.f) with c = +z, so theta = atan2(l_z, l_x); k = theta / 45 degrees + 1.
     """
-    if world is None:
+    camera = camera_frame_joints(world)
+    if camera is None:
         return "auto"
-    camera = np.asarray(world, dtype=np.float64) * (1.0, -1.0, -1.0)   # y down, z away -> up, toward
     left = np.zeros(3)
     for a, b in (("left_hip", "right_hip"), ("left_shoulder", "right_shoulder")):
-        d = camera[LANDMARK[a]] - camera[LANDMARK[b]]
+        d = camera[JOINT_INDEX[a]] - camera[JOINT_INDEX[b]]
         n = np.linalg.norm(d)
         if not np.isfinite(n) or n == 0:
             return "auto"
@@ -248,7 +248,10 @@ def figure_dict(found: Landmarks, width: int, height: int, image_path, frame: in
 
     A joint whose landmark lies outside the image is null (the model guesses it; nobody sees it),
     with confidence 0; every other joint keeps the model's visibility as its confidence, also below
-    0.5 (core weighs such a joint's evidence by it; the add-on flags its marker).
+    0.5 (core weighs such a joint's evidence by it; the add-on flags its marker). Pelvis and neck
+    are the midpoints of the model's hips and shoulders wherever it located both, also outside the
+    image (a photo cut at the waist), at their lower visibility: core needs them to anchor the
+    torso. The model's 3D landmarks go along as `detector_joints3d`, evidence for the depth signs.
     """
     points = np.full((len(JOINTS), 2), np.nan)
     confidence = np.zeros(len(JOINTS))
@@ -257,20 +260,44 @@ def figure_dict(found: Landmarks, width: int, height: int, image_path, frame: in
         if np.isfinite(u) and np.isfinite(v) and 0 <= u <= width and 0 <= v <= height:
             points[JOINT_INDEX[name]] = (u, v)
             confidence[JOINT_INDEX[name]] = found.visibility[i]
-    for name, (a, b) in MIDPOINTS.items():
-        ia, ib = JOINT_INDEX[a], JOINT_INDEX[b]
-        if not (np.isnan(points[ia, 0]) or np.isnan(points[ib, 0])):
-            points[JOINT_INDEX[name]] = (points[ia] + points[ib]) / 2
-            confidence[JOINT_INDEX[name]] = min(confidence[ia], confidence[ib])
+    for name, pair in MIDPOINTS.items():
+        ends = found.points[[LANDMARK[n] for n in pair]]
+        mid = ends.mean(axis=0)
+        if np.all(np.isfinite(ends)) and within_margin(mid, width, height):
+            points[JOINT_INDEX[name]] = mid
+            confidence[JOINT_INDEX[name]] = found.visibility[[LANDMARK[n] for n in pair]].min()
     out = {"format": FORMAT,
            "image": {"width": int(width), "height": int(height), "path": str(Path(image_path).absolute())},
            "root_direction": root_direction(found.world),
            "joints": {n: None if np.isnan(p[0]) else [round(float(p[0]), 2), round(float(p[1]), 2)]
                       for n, p in zip(JOINTS, points)},
            "confidence": {n: round(float(c), 4) for n, c in zip(JOINTS, confidence)}}
+    world = camera_frame_joints(found.world)
+    if world is not None:
+        out["detector_joints3d"] = {n: [round(float(x), 4) for x in p] for n, p in zip(JOINTS, world)}
     if frame is not None:
         out["frame"] = int(frame)
     return out
+
+
+def within_margin(point, width: int, height: int) -> bool:
+    """A point core accepts on a width x height image (core.figure.IMAGE_MARGIN image sizes around it)."""
+    size = np.array([width, height], dtype=np.float64)
+    return bool(np.all(point >= -IMAGE_MARGIN * size) and np.all(point <= (1 + IMAGE_MARGIN) * size))
+
+
+def camera_frame_joints(world) -> np.ndarray | None:
+    """The model's 3D landmarks as the 14 joints in the camera frame of CONTRACT §2 (x right, y up,
+    z toward the camera; metres), pelvis and neck as midpoints; None without finite 3D."""
+    if world is None:
+        return None
+    camera = np.asarray(world, dtype=np.float64) * (1.0, -1.0, -1.0)   # y down, z away -> up, toward
+    out = np.empty((len(JOINTS), 3))
+    for name, i in LANDMARK.items():
+        out[JOINT_INDEX[name]] = camera[i]
+    for name, pair in MIDPOINTS.items():
+        out[JOINT_INDEX[name]] = out[[JOINT_INDEX[n] for n in pair]].mean(axis=0)
+    return out if np.all(np.isfinite(out)) else None
 
 
 # ---------------------------------------------------------------- the run

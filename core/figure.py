@@ -50,6 +50,7 @@ class Figure:
     frame: int | None = None                # the figure's frame number in a shot
     skip: bool = False                      # this frame of a shot has no usable markers
     confidence: np.ndarray = field(default_factory=lambda: np.ones(len(JOINTS)))  # (14,) in [0, 1]
+    detector_joints3d: np.ndarray | None = None  # (14, 3) a 2D detector's own 3D guess, camera frame
 
     @property
     def visible(self) -> np.ndarray:
@@ -155,6 +156,25 @@ def parse_confidence(data, where) -> np.ndarray:
             raise BadInput(where, f"confidence.{name} must be in [0, 1], not {c:g}")
         confidence[JOINT_INDEX[name]] = c
     return confidence
+
+
+def parse_detector_joints3d(data, where) -> np.ndarray | None:
+    """A detector's own 3D estimate of the 14 joints (optional; `detect` writes MediaPipe's): the
+    camera frame of CONTRACT §2 (x right, y up, z toward the camera), any unit. The depth signs lean
+    on it (core.physical); its lengths and placement are not used."""
+    if data is None:
+        return None
+    if not isinstance(data, dict) or set(data) - set(OPTIONAL_JOINTS) != set(JOINTS):
+        raise BadInput(where, "detector_joints3d must be an object of the 14 joint names to [x, y, z]")
+    out = np.empty((len(JOINTS), 3))
+    for name, i in JOINT_INDEX.items():
+        value = data[name]
+        if not isinstance(value, (list, tuple)) or len(value) != 3:
+            raise BadInput(where, f"detector_joints3d.{name} must be [x, y, z]")
+        out[i] = [_number(v, where, f"detector_joints3d.{name}") for v in value]
+        if np.abs(out[i]).max() > LENGTH_RANGE[1]:
+            raise BadInput(where, f"detector_joints3d.{name} is too far out")
+    return out
 
 
 def _point(value, where, name):
@@ -284,6 +304,7 @@ def parse_figure(data, where: str) -> Figure:
         raise BadInput(where, "feet_on_floor must be true or false")
     fig.feet_on_floor = bool(feet)
     fig.confidence = parse_confidence(data.get("confidence"), where)
+    fig.detector_joints3d = parse_detector_joints3d(data.get("detector_joints3d"), where)
     _parse_camera(data, where, fig)
     return fig
 
@@ -353,6 +374,8 @@ def figure_to_dict(fig: Figure) -> dict:
         out["skip"] = True
     if np.any(fig.confidence < 1):
         out["confidence"] = {n: float(c) for n, c in zip(JOINTS, fig.confidence)}
+    if fig.detector_joints3d is not None:
+        out["detector_joints3d"] = {n: [float(v) for v in p] for n, p in zip(JOINTS, fig.detector_joints3d)}
     return out
 
 

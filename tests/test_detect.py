@@ -145,12 +145,28 @@ def test_joints_outside_the_image_are_null_with_confidence_0(tmp_path, stub):
     parse_figure(data, "low.json")                     # still a figure core reconstructs
 
 
-def test_no_pelvis_without_both_hips(tmp_path, stub):
-    # the person's left half (image right) cut off by the image's right edge
+def test_a_person_cut_by_the_image_edge_keeps_pelvis_and_neck_and_reconstructs(tmp_path, stub):
+    # the person's left half (image right) cut off by the image's right edge: the left hip is not
+    # seen, but the model located it, so the pelvis is the hips' midpoint, at their lower visibility
     photo = save(tmp_path / "cut.png", image(width=100, people=[(1, 1, 20, 10, 180, 150)]))
     assert run_main("detect", photo, "-o", tmp_path / "out") == (0, "")
-    joints = figures(tmp_path / "out")["cut.json"]["joints"]
-    assert joints["left_hip"] is None and joints["pelvis"] is None and joints["right_hip"] is not None
+    data = figures(tmp_path / "out")["cut.json"]
+    joints = data["joints"]
+    assert joints["left_hip"] is None and data["confidence"]["left_hip"] == 0
+    assert joints["pelvis"] == [20 + 0.5 * 160, 10 + 0.55 * 140] and data["confidence"]["pelvis"] == 0.95
+    assert run_main("reconstruct", tmp_path / "out" / "cut.json", "--library", "builtin",
+                    "-o", tmp_path / "cut.jsonl") == (0, "")
+
+
+def test_the_detectors_3d_goes_along_in_the_camera_frame(tmp_path, stub):
+    photo = save(tmp_path / "photo.png", image(people=[(1, 3, 50, 40, 150, 200)]))
+    assert run_main("detect", photo, "-o", tmp_path / "out") == (0, "")
+    data = figures(tmp_path / "out")["photo.json"]
+    world = parse_figure(data, "photo.json").detector_joints3d
+    expected = world_seen_from(3) * (1, -1, -1)                # y up, z toward the camera
+    for name, i in detect.LANDMARK.items():
+        assert np.allclose(world[JOINTS.index(name)], expected[i], atol=1e-4)
+    assert np.allclose(world[JOINTS.index("neck")], expected[[11, 12]].mean(axis=0), atol=1e-4)
 
 
 @pytest.mark.parametrize("k", range(1, 9))

@@ -95,6 +95,8 @@ def _options(args):
     if getattr(args, "camera_pitch", None) is not None:
         from .pitch import PitchOptions
         options = replace(options, pitch=replace(options.pitch or PitchOptions(), given_deg=args.camera_pitch))
+    if getattr(args, "ignore_detector_3d", False):
+        options = replace(options, detector_3d=False)
     limit = options.rerank.keep if options.rerank else None     # the re-ranking lists its references
     if limit and getattr(args, "top_k", 0) > limit:
         raise BadInput("--top-k", f"at most {limit} candidates with --method {args.method}")
@@ -401,6 +403,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--camera-pitch", type=_pitch_either_way, metavar="DEG",
                    help="the camera's pitch in degrees, positive looking down (0: a level camera), for figures "
                         "whose camera gives none (default: estimated)")
+    p.add_argument("--ignore-detector-3d", action="store_true",
+                   help="leave out the figures' detector_joints3d (a detector's own 3D guess, which otherwise "
+                        "weighs on the depths)")
     p.set_defaults(run=cmd_reconstruct)
 
     p = sub.add_parser("reconstruct-sequence",
@@ -422,6 +427,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--camera-pitch", type=_pitch_either_way, metavar="DEG",
                    help="the camera's pitch in degrees, positive looking down (0: a level camera), for figures "
                         "whose camera gives none (default: estimated)")
+    p.add_argument("--ignore-detector-3d", action="store_true",
+                   help="leave out the figures' detector_joints3d (a detector's own 3D guess)")
     p.set_defaults(run=cmd_reconstruct_sequence)
 
     p = sub.add_parser("evaluate", help="the evaluation protocol of CONTRACT §7 on motion capture")

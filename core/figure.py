@@ -160,20 +160,23 @@ def parse_confidence(data, where) -> np.ndarray:
 
 def parse_detector_joints3d(data, where) -> np.ndarray | None:
     """A detector's own 3D estimate of the 14 joints (optional; `detect` writes MediaPipe's): the
-    camera frame of CONTRACT §2 (x right, y up, z toward the camera), any unit. The depth signs lean
-    on it (core.physical); its lengths and placement are not used."""
+    camera frame of CONTRACT §2 (x right, y up, z toward the camera), any unit; null (NaN) for a
+    joint it has no guess for. The depth signs lean on it (core.physical); its lengths and
+    placement are not used."""
     if data is None:
         return None
     if not isinstance(data, dict) or set(data) - set(OPTIONAL_JOINTS) != set(JOINTS):
-        raise BadInput(where, "detector_joints3d must be an object of the 14 joint names to [x, y, z]")
-    out = np.empty((len(JOINTS), 3))
+        raise BadInput(where, "detector_joints3d must be an object of the 14 joint names to [x, y, z] or null")
+    out = np.full((len(JOINTS), 3), np.nan)
     for name, i in JOINT_INDEX.items():
         value = data[name]
+        if value is None:
+            continue
         if not isinstance(value, (list, tuple)) or len(value) != 3:
-            raise BadInput(where, f"detector_joints3d.{name} must be [x, y, z]")
+            raise BadInput(where, f"detector_joints3d.{name} must be [x, y, z] or null")
         out[i] = [_number(v, where, f"detector_joints3d.{name}") for v in value]
         if np.abs(out[i]).max() > LENGTH_RANGE[1]:
-            raise BadInput(where, f"detector_joints3d.{name} is too far out")
+            raise BadInput(where, f"detector_joints3d.{name} lies too far out")
     return out
 
 
@@ -375,7 +378,8 @@ def figure_to_dict(fig: Figure) -> dict:
     if np.any(fig.confidence < 1):
         out["confidence"] = {n: float(c) for n, c in zip(JOINTS, fig.confidence)}
     if fig.detector_joints3d is not None:
-        out["detector_joints3d"] = {n: [float(v) for v in p] for n, p in zip(JOINTS, fig.detector_joints3d)}
+        out["detector_joints3d"] = {n: None if np.isnan(p[0]) else [float(v) for v in p]
+                                    for n, p in zip(JOINTS, fig.detector_joints3d)}
     return out
 
 

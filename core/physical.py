@@ -25,6 +25,11 @@ depth from the pivotal posture's offset length (the same construction as a
 segment; with the MAP depths, the offset's length is the figure's image extent
 and the references' depth, so a person whose girdle differs from the library's
 is not laid flat); girdle="pivotal" copies the pivotal posture's offsets.
+
+A 2D detector that also guesses 3D (MediaPipe's world landmarks; the figure's
+detector_joints3d) is one more voice on the depths, beyond the paper: it pulls
+each segment's depth toward its guess's and weighs the references by how well
+they agree with it. Only its directions count, not its lengths or scale.
 """
 
 from __future__ import annotations
@@ -56,6 +61,9 @@ class PhysicalOptions:
     reference_spread: float = 0.25                  # map: spread of the references' depths, x l_j
     grid: int = 41                                  # map: depth values tried per segment
     refine: int = 3                                 # map: rounds of a 10x finer grid around the best
+    detector_spread: float = 0.35                   # map: spread of a detector's 3D depths, x l_j
+    detector_cap: float = 2.0                       # map: ... whose pull stops growing past this energy
+    detector_reweigh: bool = True                   # map: ... also weighs the references by agreement
 
 
 @dataclass
@@ -114,13 +122,16 @@ class _MapTerms:
     spread_r: np.ndarray     # (R, 1, 1) -2 sigma_r^2 (negative: -x / y is x / -y, one operation fewer)
     z_ref: np.ndarray        # (R, 1, K) the references' depths
     weights: np.ndarray      # (K,)
+    cap: float               # where a detector's pull stops growing (energy per unit weight)
+    detected: tuple | None   # a detector's 3D: (R, 1) depths, weights, 2 sigma_d^2; or None
     z: np.ndarray            # (R, G) the depth grid
     flat: np.ndarray         # (R, G) ... its image-plane lengths
     e: np.ndarray            # (R, G) ... its energies
 
     @classmethod
-    def of(cls, segments, d2, lengths, s, references, weights, opts):
-        """segments: [(name, parent, child)]; d2 (R, 2) image vectors in pixels; lengths (R,)."""
+    def of(cls, segments, d2, lengths, s, references, weights, opts, detected=None):
+        """segments: [(name, parent, child)]; d2 (R, 2) image vectors in pixels; lengths (R,);
+        detected: None, or a detector's 3D joints (14, 3) and each joint's weight (14,)."""
         parents, children = (np.array([seg[i] for seg in segments]) for i in (1, 2))
         norm = np.hypot(d2[:, 0], d2[:, 1])
         sigma_p = np.hypot(opts.length_noise_px / s, opts.length_noise_rel * lengths)[:, None]
@@ -128,21 +139,68 @@ class _MapTerms:
         z = lengths[:, None] * _grid(opts.grid)
         terms = cls([n for n, _, _ in segments], parents, d2 / np.where(norm > 0, norm, 1.0)[:, None],
                     (norm / s)[:, None], lengths[:, None] ** 2, 2 * sigma_p ** 2, -2 * sigma_r ** 2,
-                    (references[:, children, 2] - references[:, parents, 2]).T[:, None, :], weights, z, None, None)
+                    (references[:, children, 2] - references[:, parents, 2]).T[:, None, :], weights, opts.detector_cap,
+                    _detected_depths(detected, parents, children, lengths, opts), z, None, None)
         flat = terms.projected(z)
         return replace(terms, flat=flat, e=terms.energy(z, flat))
 
     def rows(self, part: slice) -> _MapTerms:
         """The terms of the rows `part` (one stage's), as views."""
-        return _MapTerms(**{f.name: getattr(self, f.name) if f.name == "weights" else getattr(self, f.name)[part]
-                            for f in fields(self)})
+        def part_of(name, value):
+            if name in ("weights", "cap") or value is None:
+                return value
+            return tuple(v[part] for v in value) if name == "detected" else value[part]
+        return _MapTerms(**{f.name: part_of(f.name, getattr(self, f.name)) for f in fields(self)})
 
     def projected(self, z):                              # (R, G) depths -> image-plane lengths
         return np.sqrt(np.maximum(self.squared - z * z, 0.0))
 
     def energy(self, z, flat):                           # (R, G) depths and their projected(z) -> (R, G)
         mix = np.exp((z[:, :, None] - self.z_ref) ** 2 / self.spread_r) @ self.weights
-        return (flat - self.observed) ** 2 / self.spread_p - np.log(np.maximum(mix, 1e-300))
+        e = (flat - self.observed) ** 2 / self.spread_p - np.log(np.maximum(mix, 1e-300))
+        if self.detected is not None:                    # the detector's depth, a capped pull
+            z_det, w, spread = self.detected
+            e = e + w * np.minimum((z - z_det) ** 2 / spread, self.cap)
+        return e
+
+
+def _weighed_by_detector(references, weights, detected, opts):
+    """The references' weights times the detector's likelihood of each (the capped pull of
+    _MapTerms.energy on the nine segments' depth shares)."""
+    parents, children = (np.array([J[seg[i]] for seg in SEGMENTS]) for i in (1, 2))
+    share, w = _depth_shares(detected, parents, children)
+    d = references[:, children] - references[:, parents]
+    ref_share = d[..., 2] / np.maximum(np.linalg.norm(d, axis=-1), 1e-12)
+    e = np.minimum((ref_share - share) ** 2 / (2 * opts.detector_spread ** 2), opts.detector_cap) @ w
+    out = weights * np.exp(-(e - e.min()))
+    return out / out.sum()
+
+
+def _depth_shares(detected, parents, children):
+    """Each segment's depth over its length in the detector's 3D (d_z / |d|), and its weight: the
+    lower confidence of its two joints, times how well the guess's image direction agrees with the
+    figure's (cos^2 of the angle between them, 0 past 90 degrees: a guess that shows the segment
+    elsewhere than the markers do is of another posture); 0 where the detector has no guess."""
+    joints, confidence, points = detected
+    d = joints[children] - joints[parents]
+    norm = np.linalg.norm(d, axis=1)
+    known = np.isfinite(norm) & (norm > 0)
+    share = np.where(known, d[:, 2] / np.where(known, norm, 1.0), 0.0)
+    d2 = points[children] - points[parents]
+    across = np.hypot(d[:, 0], d[:, 1]) * np.hypot(d2[:, 0], d2[:, 1])
+    cos = np.where(across > 0, (d[:, 0] * d2[:, 0] + d[:, 1] * d2[:, 1]) / np.where(across > 0, across, 1.0), 1.0)
+    agree = np.where(np.isfinite(cos), np.maximum(cos, 0.0) ** 2, 0.0)
+    return share, np.where(known, np.minimum(confidence[children], confidence[parents]) * agree, 0.0)
+
+
+def _detected_depths(detected, parents, children, lengths, opts):
+    """The detector's depth of each row's segment at the row's length, l_j d_z / |d| of its 3D
+    vector d (only its direction is used: the detector's lengths and scale are its own), and the
+    weight of its pull, the lower confidence of the two joints."""
+    if detected is None:
+        return None
+    share, w = _depth_shares(detected, parents, children)
+    return (lengths * share)[:, None], w[:, None], (2 * (opts.detector_spread * lengths) ** 2)[:, None]
 
 
 def _map_depths(joints, terms: _MapTerms, forced, refine: int, limits: bool, frames: dict):
@@ -154,9 +212,12 @@ def _map_depths(joints, terms: _MapTerms, forced, refine: int, limits: bool, fra
     beta = 0). Here the depth z in [-l, l] minimises
         (sqrt(l^2 - z^2) - l_F / s)^2 / (2 sigma_p^2)
         - log sum_c w_c exp(-(z - z_c)^2 / (2 sigma_r^2))
+        + c_d min((z - z_d)^2 / (2 sigma_d^2), cap)
     (image length with its noise sigma_p, against the references' depths z_c
-    as a mixture), over depths the joint limits allow; the image direction is
-    kept exactly.
+    as a mixture, and a 2D detector's own 3D guess z_d at its confidence c_d
+    where the figure has one, capped so that a wrong guess cannot outvote the
+    image and the references together), over depths the joint limits allow;
+    the image direction is kept exactly.
 
     terms: the rows of one stage, none of which moves a joint another's limits look at (the
     girdle, the upper limbs, the lower limbs), so all are solved at once; forced [+1, -1 or None].
@@ -200,7 +261,8 @@ def _map_depths(joints, terms: _MapTerms, forced, refine: int, limits: bool, fra
 
 def reconstruct_physical(points: np.ndarray, visible: np.ndarray, lengths: np.ndarray,
                          pivotal: np.ndarray, opts: PhysicalOptions = PhysicalOptions(), scale: float | None = None,
-                         references: np.ndarray | None = None, weights: np.ndarray | None = None) -> PhysicalResult:
+                         references: np.ndarray | None = None, weights: np.ndarray | None = None,
+                         detected: tuple | None = None) -> PhysicalResult:
     """Rebuild the posture of a figure.
 
     points:   (14, 2) figure joints on the image plane (U right, V up), pixels
@@ -211,11 +273,18 @@ def reconstruct_physical(points: np.ndarray, visible: np.ndarray, lengths: np.nd
     scale:    s in pixels per unit; by default from the pivotal torso's beta_1 (Eq. 3)
     references, weights: (K, 14, 3) postures like `pivotal` and their weights, whose
               segments vote on depth signs; by default the pivotal posture alone
+    detected: None, or a 2D detector's own 3D guess (14, 3) in the camera frame and each joint's
+              weight (14,): with the MAP depths, each segment's depth is also pulled toward the
+              guess's (beyond the paper; the figure's detector_joints3d)
     """
     out = np.zeros((14, 3))
     signs, flat = {}, []
     if references is None:
         references, weights = pivotal[None], np.ones(1)
+    if detected is not None:
+        detected = (*detected, points)
+        if opts.depth == "map" and opts.detector_reweigh:
+            weights = _weighed_by_detector(references, weights, detected, opts)
     d_torso = points[J["neck"]] - points[J["pelvis"]]
     if scale is None:                    # Eq. (3), j = 1
         if opts.beta1 == "references":
@@ -277,7 +346,8 @@ def reconstruct_physical(points: np.ndarray, visible: np.ndarray, lengths: np.nd
         limbs = stages[0] + stages[1]
         terms = _MapTerms.of([segment(0)] + [("girdle", *girdle[i]) for i in seen] + [segment(j) for j in limbs],
                              np.array([d_torso] + d_girdle + d_limbs[0] + d_limbs[1]),
-                             np.array([lengths[0]] + own + list(lengths[limbs])), s, references, weights, opts)
+                             np.array([lengths[0]] + own + list(lengths[limbs])), s, references, weights, opts,
+                             detected)
         ends = np.cumsum([1 + len(seen)] + [len(shown) for shown in stages])
         vecs = map_depths(terms.rows(slice(0, ends[0])), [opts.depth_signs.get("torso")] + [None] * len(seen),
                           False)

@@ -53,6 +53,7 @@ class Options:
                                        # (of the larger side), centred; None: no perspective assumed
     pitch: camera_tilt.PitchOptions | None = camera_tilt.PitchOptions()  # no pitch given: estimate it
                                                                         # (None: the camera is level)
+    detector_3d: bool = True        # a figure's detector_joints3d pulls the depths (core.physical)
 
     @classmethod
     def paper(cls) -> "Options":
@@ -62,7 +63,7 @@ class Options:
         return cls(RetrievalOptions(tie_break="index"), None,
                    PhysicalOptions(girdle="pivotal", depth="paper", beta1="pivotal"),
                    proportions=None, feet_perspective=False, floor="fulcrum", use_camera=False,
-                   assumed_focal=None, pitch=None)
+                   assumed_focal=None, pitch=None, detector_3d=False)
 
     @classmethod
     def named(cls, method: str) -> "Options":
@@ -273,10 +274,13 @@ def undo_perspective(fig: Figure, plane, pivot: Pivot, feet: bool, options: Opti
 def physical_constraint(fig: Figure, points, scale, pivot: Pivot, depth_signs: dict,
                         options: Options) -> PhysicalResult:
     """The physical constraint (Sec. 3.2.1): each segment's depth from its image length, its sign by
-    the joint limits and the references (core.physical); depth_signs forces signs."""
+    the joint limits and the references (core.physical), and a detector's 3D guess where the figure
+    has one; depth_signs forces signs."""
+    detected = (fig.detector_joints3d, fig.confidence) \
+        if options.detector_3d and fig.detector_joints3d is not None else None
     return reconstruct_physical(points, fig.visible, pivot.lengths, pivot.joints,
                                 replace(options.physical, depth_signs=dict(depth_signs)), scale=scale,
-                                references=pivot.references, weights=pivot.weights)
+                                references=pivot.references, weights=pivot.weights, detected=detected)
 
 
 def environmental_constraint(phys: PhysicalResult, floor: str, pitch: float = 0.0):

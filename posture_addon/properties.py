@@ -143,6 +143,11 @@ class POSTURE_PG_object(bpy.types.PropertyGroup):
                               description="How sure the 2D pose detector was of this joint (1: placed by hand)")
     detected_at: FloatVectorProperty(name="Detected At", size=3, subtype='TRANSLATION',
                                      description="The location the detector gave the marker")
+    # ... and the detector's own 3D guess of the joint (its figure's detector_joints3d: CONTRACT §2's
+    # camera frame), which weighs on the depths while the marker stays where the detector put it
+    has_guess_3d: BoolProperty(name="Has 3D Guess", description="The detector also guessed this joint in 3D")
+    guess_3d: FloatVectorProperty(name="3D Guess", size=3,
+                                  description="The detector's 3D guess of the joint (x right, y up, z toward the camera)")
     # armatures
     rig_preset: EnumProperty(name="Rig", items=RIG_PRESET_ITEMS, default='AUTO',
                              description="How bones are found for the nine segments")

@@ -369,9 +369,10 @@ def marker_depth(plane: ImagePlane) -> float:
     return plane.distance * 0.999
 
 
-def write_markers(scene, points, plane: ImagePlane | None = None, confidence=None):
+def write_markers(scene, points, plane: ImagePlane | None = None, confidence=None, guess_3d=None):
     """Create or move the 14 markers to `points` (pixels; NaN = hidden, keeps its position); with a
-    detector's (14,) `confidence`, each keeps it for as long as it stays where it is put."""
+    detector's (14,) `confidence` and perhaps its (14, 3) `guess_3d` (NaN: none), each keeps them
+    for as long as it stays where it is put."""
     plane = plane or image_plane(scene)
     coll = posture_collection(scene)
     markers = marker_objects(scene)
@@ -393,17 +394,29 @@ def write_markers(scene, points, plane: ImagePlane | None = None, confidence=Non
         if confidence is not None:
             ob.posture.confidence = float(confidence[i])
             ob.posture.detected_at = ob.location
+            known = guess_3d is not None and bool(np.all(np.isfinite(guess_3d[i])))
+            ob.posture.has_guess_3d = known
+            if known:
+                ob.posture.guess_3d = [float(v) for v in guess_3d[i]]
         _style_marker(ob, plane)
     return marker_objects(scene)
+
+
+def _where_detected(ob) -> bool:
+    return max(abs(a - b) for a, b in zip(ob.posture.detected_at, ob.location)) < 1e-6
 
 
 def marker_confidence(ob) -> float:
     """The detector's confidence in a marker while it stays where the detector put it; 1 once the
     artist has moved it (they placed it)."""
+    return ob.posture.confidence if _where_detected(ob) else 1.0
+
+
+def marker_guess_3d(ob):
+    """The detector's 3D guess of a marker's joint while the marker stays where the detector put it
+    (once moved, the detector was wrong about it); else None."""
     p = ob.posture
-    if max(abs(a - b) for a, b in zip(p.detected_at, ob.location)) < 1e-6:
-        return p.confidence
-    return 1.0
+    return [float(v) for v in p.guess_3d] if p.has_guess_3d and _where_detected(ob) else None
 
 
 def set_marker_pixels(ob, uv, plane: ImagePlane):
@@ -428,15 +441,17 @@ def root_direction_value(scene):
 
 
 def figure_dict_from_scene(scene, segment_lengths=None, plane: ImagePlane | None = None, points=None,
-                           confidence=None) -> dict:
-    """The figure of the markers as they are, with their confidences (marker_confidence); or of
-    `points`, (14, 2) pixels, and `confidence`, (14,) or None for sure joints: a frame of a shot."""
+                           confidence=None, guess_3d=None) -> dict:
+    """The figure of the markers as they are, with their confidences and 3D guesses (marker_confidence,
+    marker_guess_3d); or of `points`, (14, 2) pixels, `confidence`, (14,) or None for sure joints, and
+    `guess_3d`, {joint: [x, y, z] or None} or None: a frame of a shot."""
     s = scene.posture
     plane = plane or image_plane(scene)
     if points is None:
         points = read_markers(scene, plane)
         markers = marker_objects(scene)
         confidence = [marker_confidence(markers[n]) for n in JOINTS]
+        guess_3d = {n: marker_guess_3d(markers[n]) for n in JOINTS}
     image = {"width": s.image_width, "height": s.image_height}
     if s.image is not None and s.image.filepath:
         image["path"] = bpy.path.abspath(s.image.filepath)
@@ -449,6 +464,8 @@ def figure_dict_from_scene(scene, segment_lengths=None, plane: ImagePlane | None
     }
     if confidence is not None and min(confidence) < 1.0:
         data["confidence"] = {n: float(c) for n, c in zip(JOINTS, confidence)}
+    if guess_3d is not None and any(g is not None for g in guess_3d.values()):
+        data["detector_joints3d"] = guess_3d
     if segment_lengths:
         data["segment_lengths"] = {n: float(segment_lengths[n]) for n in SEGMENT_NAMES if n in segment_lengths}
     if s.camera is not None and s.camera.data.type == 'PERSP':

@@ -49,6 +49,19 @@ def figure_file(path, library_file, i=3, k=2, **extra):
     return path
 
 
+def test_a_detectors_3d_weighs_unless_ignored(tmp_path, library_file):
+    lib = PostureLibrary.from_joints(random_postures(300, seed=7), "random")
+    truth = lib.joints[3].astype(float) @ view_rotation(view_angle(2)).T
+    mirrored = truth * [1, 1, -1]                    # a guess that sees every depth the other way
+    plain = figure_file(tmp_path / "plain.json", library_file)
+    guessed = figure_file(tmp_path / "guessed.json", library_file,
+                          detector_joints3d={n: [float(v) for v in p] for n, p in zip(JOINTS, mirrored)})
+    without = json.loads(run("reconstruct", plain, "--library", library_file)[1])
+    ignored = json.loads(run("reconstruct", guessed, "--library", library_file, "--ignore-detector-3d")[1])
+    heard = json.loads(run("reconstruct", guessed, "--library", library_file)[1])
+    assert ignored["joints3d"] == without["joints3d"] and heard["joints3d"] != without["joints3d"]
+
+
 def test_build_library_from_bvh(tmp_path):
     bvh = walking_bvh(tmp_path / "walk.bvh")
     code, _, err = run("build-library", bvh, "-o", tmp_path / "lib.npz", "--step", "2")

@@ -77,6 +77,10 @@ def _mutations():
         "wrong format": lambda d: d.__setitem__("format", "posture-figure/2"),
         "joints not object": lambda d: d.__setitem__("joints", [1, 2]),
         "feet not bool": lambda d: d.__setitem__("feet_on_floor", "yes"),
+        "detector 3d not object": lambda d: d.__setitem__("detector_joints3d", [0, 0, 0]),
+        "detector 3d lacks a joint": lambda d: d.__setitem__("detector_joints3d", {n: [0, 0, 0] for n in JOINTS[1:]}),
+        "detector 3d two numbers": lambda d: d.__setitem__("detector_joints3d", {n: [0, 0] for n in JOINTS}),
+        "detector 3d nan": lambda d: d.__setitem__("detector_joints3d", {n: [0, float("nan"), 0] for n in JOINTS}),
     }
 
 
@@ -125,6 +129,16 @@ def test_frame_skip_and_confidence_are_read_and_written_back():
     again = parse_figure(figure_to_dict(fig), "again")
     assert again.frame == 12 and np.array_equal(again.confidence, fig.confidence)
     assert "confidence" not in figure_to_dict(parse_figure(_shot_figure(), "g.json"))
+
+
+def test_a_detectors_3d_guess_is_read_and_written_back_with_its_unguessed_joints():
+    guess = {n: [0.1 * i, 0.2, -0.3] for i, n in enumerate(JOINTS)}
+    guess["left_wrist"] = None
+    fig = parse_figure(_shot_figure(detector_joints3d=guess), "f.json")
+    assert fig.detector_joints3d.shape == (14, 3) and np.isnan(fig.detector_joints3d[JOINTS.index("left_wrist")]).all()
+    assert fig.detector_joints3d[JOINTS.index("neck")].tolist() == [0.1, 0.2, -0.3]
+    assert figure_to_dict(fig)["detector_joints3d"] == guess
+    assert "detector_joints3d" not in figure_to_dict(parse_figure(_shot_figure(), "g.json"))
 
 
 def test_a_skipped_frame_may_have_no_joints():

@@ -92,7 +92,7 @@ pixel = st.one_of(st.floats(-2000, 3000), st.sampled_from([-1e5, 4e5, 1e50, 1e30
 point = st.one_of(st.none(), st.tuples(pixel, pixel).map(list), json_value)
 
 _FIELDS = ["joint", "root_direction", "image", "camera", "segment_lengths", "person_height", "feet_on_floor", "format",
-           "extra"]
+           "detector_joints3d", "extra"]
 
 
 @st.composite
@@ -126,6 +126,13 @@ def mutated_figure(draw):
                                                   json_leaf))
         elif field == "feet_on_floor":
             fig["feet_on_floor"] = draw(st.one_of(st.booleans(), json_leaf))
+        elif field == "detector_joints3d":
+            coordinate = st.one_of(st.floats(-3, 3), st.sampled_from([1e20, -1e300, 0.0]), json_leaf)
+            guess = st.one_of(st.none(), st.tuples(coordinate, coordinate, coordinate).map(list), json_value)
+            names = st.sampled_from(JOINTS + ("head_top", "tail"))
+            fig["detector_joints3d"] = draw(st.one_of(
+                st.fixed_dictionaries({n: guess for n in JOINTS}), st.dictionaries(names, guess, max_size=3),
+                json_value))
         elif field == "format":
             fig["format"] = draw(json_leaf)
         else:
@@ -176,6 +183,11 @@ def plausible_figure(draw):
                                                          max_size=4, unique=True))}
     if draw(st.booleans()):
         fig["person_height"] = draw(st.floats(0.5, 2.2)) * 10 ** draw(st.integers(-3, 6))
+    if draw(st.booleans()):      # a detector's 3D guess: the truth at any scale, noisy, a few joints unguessed
+        noise = draw(st.floats(0, 0.3)) * np.random.default_rng(draw(st.integers(0, 99))).normal(size=truth.shape)
+        guess = (truth + noise) * 10 ** draw(st.integers(-3, 3))
+        unknown = draw(st.lists(st.sampled_from(JOINTS), max_size=3))
+        fig["detector_joints3d"] = {n: None if n in unknown else [float(v) for v in p] for n, p in zip(JOINTS, guess)}
     return json.dumps(fig).encode()
 
 

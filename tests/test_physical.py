@@ -1,6 +1,7 @@
 """The physical constraint (Sec. 3.2.1) and the environmental constraint (Sec. 3.2.2)."""
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -191,3 +192,43 @@ def test_limits_at_other_child_positions_are_those_of_the_moved_posture(segment)
     got = segment_within_limits(joints, segment, positions)
     assert got.shape == (200,) and np.array_equal(got, segment_within_limits(moved, segment))
     assert 0 < got.sum() < 200 or segment == "torso"
+
+
+# ------------------------------------------------------------------ a detector's 3D guess
+
+def _mirrored(joints, name):
+    """The posture with segment `name` mirrored in depth about its parent joint (its children along)."""
+    j = SEGMENT_NAMES.index(name)
+    out = joints.copy()
+    moved = [SEGMENT_CHILD[j]] + [SEGMENT_CHILD[k] for k in range(9) if SEGMENT_PARENT[k] == SEGMENT_CHILD[j]]
+    out[moved, 2] -= 2 * (joints[SEGMENT_CHILD[j], 2] - joints[SEGMENT_PARENT[j], 2])
+    return out
+
+
+@pytest.mark.parametrize("name", ["left_upper_arm", "right_lower_arm", "left_upper_leg"])
+def test_a_detectors_3d_chooses_between_the_depth_signs_the_image_leaves_open(name):
+    """Two postures, one a limb's depth mirror of the other, look the same to an orthographic
+    camera (the markers a little noisy): the detector's guess (at its own scale, a little noisy) picks the one it saw; at
+    confidence 0, or with the option off, it has no say."""
+    orthographic = Options(assumed_focal=None, pitch=None)
+    rng = np.random.default_rng(3)
+    j = SEGMENT_NAMES.index(name)
+    for first in random_postures(200, seed=5).astype(np.float64):
+        second = _mirrored(first, name)
+        d = segment_vectors(first)[j]
+        if abs(d[2]) > 0.6 * np.linalg.norm(d) and within_limits(first) and within_limits(second):
+            break
+    library = PostureLibrary.from_joints(np.stack([first, second]))
+    lengths = {n: float(l) for n, l in zip(SEGMENT_NAMES, np.linalg.norm(segment_vectors(first), axis=1))}
+    fig = _figure(first, 300.0, lengths=lengths, noise=rng.normal(0, 2.0, (14, 2)))   # a residual to weigh by
+    for seen in (first, second):
+        detector = seen * rng.uniform(0.8, 1.2) + rng.normal(0, 0.01, seen.shape)
+        guided = reconstruct(replace(fig, detector_joints3d=detector), library, options=orthographic)
+        assert guided.depth_signs[name] == int(np.sign(segment_vectors(seen)[j][2]))
+    plain = reconstruct(fig, library, options=orthographic)
+    unsure = replace(fig, detector_joints3d=detector, confidence=np.where(np.arange(14) == SEGMENT_CHILD[j], 0.0, 1.0))
+    assert reconstruct(unsure, library, options=orthographic).depth_signs[name] == \
+        reconstruct(replace(unsure, detector_joints3d=None), library, options=orthographic).depth_signs[name]
+    off = reconstruct(replace(fig, detector_joints3d=detector), library,
+                      options=replace(orthographic, detector_3d=False))
+    assert np.array_equal(off.joints3d, plain.joints3d)

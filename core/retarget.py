@@ -39,7 +39,7 @@ import math
 
 import numpy as np
 
-from .body import JOINT_INDEX as J, SEGMENT_NAMES, segment_vectors
+from .body import JOINT_INDEX as J, SEGMENT_NAMES, pitch_rotation, segment_vectors
 
 LIMBS = (("left", "arm"), ("right", "arm"), ("left", "leg"), ("right", "leg"))
 # Blender's Z up, facing -Y -> Y up, facing +Z: rig canonical -> core camera frame, and a
@@ -232,6 +232,24 @@ def object_rotation(camera_rotation, rest) -> np.ndarray:
     camera_rotation: world directions of core's camera axes (world_dir = R @ core_dir).
     """
     return np.asarray(camera_rotation, dtype=np.float64) @ armature_to_camera(rest)
+
+
+def camera_pitch_deg(camera_rotation, up=(0.0, 0.0, 1.0)) -> float:
+    """How far a camera looks down, in degrees (core.body.pitch_rotation's sense): its axis toward
+    the viewer rises by the pitch. camera_rotation as object_rotation's; up: the world's up."""
+    toward = np.asarray(camera_rotation, dtype=np.float64)[:, 2]
+    return math.degrees(math.asin(float(np.clip(np.dot(toward, unit(up)), -1.0, 1.0))))
+
+
+def level_camera(camera_rotation, up=(0.0, 0.0, 1.0)) -> np.ndarray:
+    """The camera turned level (its pitch and roll taken out, its heading kept): world directions of
+    the level camera frame's axes, y the world's up. camera = level @ pitch_rotation(p).T."""
+    return frame(up, np.asarray(camera_rotation, dtype=np.float64)[:, 0])
+
+
+def pitched_camera(camera_rotation, pitch_deg: float, up=(0.0, 0.0, 1.0)) -> np.ndarray:
+    """The camera with its heading kept, looking down by pitch_deg, without roll."""
+    return level_camera(camera_rotation, up) @ pitch_rotation(math.radians(pitch_deg)).T
 
 
 def object_matrix(rotation, scale, anchor_world, anchor_armature) -> np.ndarray:

@@ -32,13 +32,14 @@ _POLE_TOLERANCE = 1e-4   # radians about the hip-ankle axis
 
 
 def plan(ob, mapping, plane):
-    """core's floor rule for the posed armature, seen by the reference camera (world space)."""
-    rotation = plane.rotation()
+    """core's floor rule for the posed armature, seen by the reference camera (world space): the
+    floor is level in the world, whatever the camera's pitch."""
     if plane.ortho:
         eye, pixel = None, plane.k
     else:                                 # the plane's pixel, plane.distance before the eye
         eye, pixel = np.array(plane.matrix.translation), plane.k / plane.distance
-    return floor_targets(posed_joints(ob, mapping), up=rotation[:, 1], view=rotation[:, 2], eye=eye, pixel=pixel)
+    return floor_targets(posed_joints(ob, mapping), up=plane.level_rotation()[:, 1], view=plane.rotation()[:, 2],
+                         eye=eye, pixel=pixel)
 
 
 def knees_outside_limits(ob, mapping, sides):

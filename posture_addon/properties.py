@@ -206,6 +206,13 @@ class POSTURE_PG_scene(bpy.types.PropertyGroup):
                               description="Size of the image's longer side on the image plane (orthographic)")
     root_direction: EnumProperty(name="Root Direction", items=ROOT_DIRECTION_ITEMS, default='1',
                                  description="Where the camera stands around the person (CONTRACT §2)")
+    pitch_source: EnumProperty(
+        name="Camera Pitch",
+        items=[('ESTIMATE', "Estimate", "Estimate the photo camera's pitch from the markers (Stand Upright then "
+                                        "tilts the reference camera to it, so the rig stands on the world's floor)"),
+               ('CAMERA', "Reference Camera", "The reference camera's own tilt is the photo camera's pitch "
+                                              "(level: 0; Stand Upright sets it to the estimate)")],
+        default='ESTIMATE')
     feet_on_floor: BoolProperty(name="Feet on Floor (core)", default=False,
                                 description="Apply the paper's feet-floor constraint inside the reconstruction")
     top_k: IntProperty(name="Candidates", default=10, min=1, max=100,

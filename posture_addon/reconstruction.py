@@ -19,12 +19,13 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
+from mathutils import Matrix
 
 from ..core.body import JOINT_INDEX, JOINTS, SEGMENT_NAMES
 from ..core.errors import BadInput
 from ..core.reconstruct import Options, Solve, reconstruct, resolve
-from ..core.retarget import armature_to_camera, camera_to_armature, fit_to_markers, marker_distances
-from . import library as library_mod
+from ..core.retarget import armature_to_camera, camera_to_armature, fit_to_markers, marker_distances, pitched_camera
+from . import keying, library as library_mod
 from .pose import apply_pose, place_armature, posed_joints
 from .rigs import Mapping, resolve_mapping, rest_joints, rest_segment_lengths
 from .scene import ImagePlane, figure_from_scene, image_plane
@@ -32,6 +33,14 @@ from .scene import ImagePlane, figure_from_scene, image_plane
 # The reference camera is orthographic and the rig must land on the markers it shows, so no
 # photo perspective is assumed here (core's default for figure files assumes a moderate one).
 OPTIONS = replace(Options(), assumed_focal=None)
+
+
+def options_for(scene, plane: ImagePlane) -> Options:
+    """OPTIONS, the camera's pitch given by the reference camera's tilt where the scene says so
+    (Scene.posture.pitch_source 'CAMERA'), else estimated by core."""
+    if scene.posture.pitch_source != 'CAMERA':
+        return OPTIONS
+    return replace(OPTIONS, pitch=replace(OPTIONS.pitch, given_deg=plane.pitch_deg()))
 
 
 @dataclass
@@ -43,6 +52,7 @@ class Plan:
     plane: ImagePlane
     library: object
     label: str
+    options: Options = OPTIONS
 
 
 def find_armature(context):
@@ -84,18 +94,18 @@ def gather(context, armature=None, rig_is_person=None) -> Plan:
     plane = image_plane(scene)
     figure = figure_from_scene(scene, person_lengths(ob, mapping, rig_is_person), plane)
     lib, label = library_mod.build(scene, context.window_manager)
-    return Plan(ob, mapping, rest, figure, plane, lib, label)
+    return Plan(ob, mapping, rest, figure, plane, lib, label, options_for(scene, plane))
 
 
 def write(context, plan: Plan, result) -> np.ndarray:
     """Pose the rig with the result's directions, fit its placement to the markers; returns each
     joint's distance from its marker in px (NaN where hidden)."""
     ob = plan.armature
-    to_arm = camera_to_armature(plan.rest)
-    target = np.asarray(result.joints3d) @ to_arm.T
+    to_level = plan.plane.to_level()                  # the rig stands on the world's floor
+    target = np.asarray(result.joints3d) @ to_level.T @ camera_to_armature(plan.rest).T
     apply_pose(ob, plan.mapping, target, ob.posture.torso_share, context.view_layer)
     posed = posed_joints(ob, plan.mapping, world=False)
-    scale, pelvis_px = fit_to_markers(posed @ armature_to_camera(plan.rest).T, plan.figure.points)
+    scale, pelvis_px = fit_to_markers(posed @ armature_to_camera(plan.rest).T @ to_level, plan.figure.points)
     place_armature(ob, plan.plane, scale, pelvis_px, plan.rest, posed[JOINT_INDEX["pelvis"]])
     context.view_layer.update()
     pixels = np.array([plan.plane.world_to_pixels(p) for p in posed_joints(ob, plan.mapping)])
@@ -164,7 +174,7 @@ def run(context, armature=None, candidate=None):
     """Reconstruct: a new solve (no flips). Returns core's Result; raises BadInput with the scene unchanged."""
     plan = gather(context, armature)
     result = reconstruct(plan.figure, plan.library, top_k=context.scene.posture.top_k, candidate=candidate,
-                         options=OPTIONS)
+                         options=plan.options)
     remember(context, plan, result, write(context, plan, result), new_list=True)
     return result
 
@@ -189,6 +199,25 @@ def run_again(context, where: str, flip=None, candidate=None):
     if (len(plan.library), plan.label) != (last.library_size, last.library_label):
         raise BadInput(where, "the library changed since Reconstruct: reconstruct again")
     result = resolve(plan.figure, plan.library, solve, flip=flip, candidate=candidate,
-                     top_k=context.scene.posture.top_k, options=OPTIONS)
+                     top_k=context.scene.posture.top_k, options=plan.options)
     remember(context, plan, result, write(context, plan, result), new_list=False)
     return result
+
+
+def stand_upright(context, where: str):
+    """Tilt the reference camera to the last solve's pitch (about its own place: the photo and the
+    markers, its children, go with it) and pose the rig again before it, upright on the world's
+    floor; from then on the camera's tilt is the pitch (Scene.posture.pitch_source 'CAMERA')."""
+    solve, ob = stored_solve(context, where)
+    scene = context.scene
+    camera = image_plane(scene).camera
+    if any(c.data_path.startswith("rotation") for c in keying.fcurves_of(camera) or ()):
+        raise BadInput(where, f"the reference camera {camera.name!r} has keyed rotations: tilt it by "
+                              f"{solve.pitch_deg:+.1f} degrees on its keys")
+    rotation = pitched_camera(image_plane(scene).rotation(), solve.pitch_deg)
+    placed = camera.matrix_world.copy()
+    camera.matrix_world = Matrix.LocRotScale(placed.translation, Matrix(rotation.tolist()).to_quaternion(),
+                                             placed.to_scale())
+    context.view_layer.update()
+    scene.posture.pitch_source = 'CAMERA'
+    return run_again(context, where)

@@ -21,9 +21,10 @@ Markers are empties parented to the camera, so moving the camera carries the
 photo and the figure with it; they are read back by projecting through the
 camera, so a marker moved off the plane (G in another view) still reads right.
 
-A posed rig is set upright before the camera (its rest "up" along the camera's
+A posed rig is set upright before the camera (its rest "up" along the world's
 up, its rest "left" along image right for the front view: core.retarget's
-armature -> camera) and then placed where its posed joints best cover the markers
+armature -> camera, in the level camera's frame: a camera pitched by p sees
+core's joints3d in its own frame, and to_level turns them upright) and then placed where its posed joints best cover the markers
 (core.retarget.fit_to_markers: s pixels per armature unit, the pelvis's pixel; the
 rig's proportions need not be the person's): orthographic, scaled by s * k
 (pixels per unit times plane units per pixel) with the pelvis on that pixel's ray
@@ -47,7 +48,7 @@ from mathutils import Matrix, Vector
 from ..core.body import JOINTS, MIRROR_JOINT, SEGMENT_NAMES
 from ..core.errors import BadInput
 from ..core.figure import FORMAT, parse_figure
-from ..core.retarget import ZUP_TO_YUP, object_matrix, object_rotation
+from ..core.retarget import ZUP_TO_YUP, camera_pitch_deg, level_camera, object_matrix, object_rotation
 
 COLLECTION_NAME = "Posture"
 MARKER_PREFIX = "Posture."
@@ -118,10 +119,25 @@ class ImagePlane:
         """World directions of core's camera axes: world_dir = R @ core_dir."""
         return np.array(self.matrix.to_3x3())
 
+    def level_rotation(self) -> np.ndarray:
+        """World directions of the level camera's axes (the camera's pitch taken out: y is world up)."""
+        return level_camera(self.rotation())
+
+    def pitch_deg(self) -> float:
+        """How far the camera looks down, as core's given camera.pitch_deg, in core's 1/64-degree
+        steps (core.reconstruct.rounded_pitch): exact in a float32 property, and a camera tilted to an
+        estimate reads it back as it was."""
+        return float(np.round(camera_pitch_deg(self.rotation()) * 64.0) / 64.0)
+
+    def to_level(self) -> np.ndarray:
+        """3x3 taking core's camera-frame vectors to the level camera's frame (core.pitch.levelled)."""
+        return self.level_rotation().T @ self.rotation()
+
     # a rig before the camera (see module doc)
     def armature_rotation(self, rest) -> np.ndarray:
-        """World rotation of a rig's object standing upright before the camera, from its rest joints."""
-        return object_rotation(self.rotation(), rest)
+        """World rotation of a rig's object standing upright (on the world's floor, whatever the
+        camera's pitch) before the camera, from its rest joints."""
+        return object_rotation(self.level_rotation(), rest)
 
     def armature_placement(self, px_scale, pelvis_px, rest, pelvis_pose, object_scale):
         """(4x4 world matrix, scale) of a rig px_scale pixels per armature unit whose armature-space
@@ -472,6 +488,8 @@ def figure_dict_from_scene(scene, segment_lengths=None, plane: ImagePlane | None
         check_focal(plane.focal_px, s.image_width, s.image_height)
         data["camera"] = {"focal_px": float(plane.focal_px),
                           "principal_point": [float(plane.cx), float(plane.cy)]}
+        if s.pitch_source == 'CAMERA':
+            data["camera"]["pitch_deg"] = plane.pitch_deg()
     return data
 
 

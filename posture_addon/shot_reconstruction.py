@@ -20,7 +20,7 @@ from ..core.reconstruct import Result
 from ..core.sequence import SequenceOptions, solve_shot
 from . import keying, shot
 from . import library as library_mod
-from .reconstruction import OPTIONS, Plan, person_lengths, target_armature, write as write_pose
+from .reconstruction import Plan, options_for, person_lengths, target_armature, write as write_pose
 from .rigs import resolve_mapping, rest_joints
 from .scene import image_plane
 
@@ -43,7 +43,7 @@ def gather(context, start=None, end=None) -> ShotPlan:
     frames = shot.shot_frames(scene, start, end)
     figures = shot.shot_figures(scene, frames, plane, person_lengths(ob, mapping))
     lib, label = library_mod.build(scene, context.window_manager)
-    return ShotPlan(Plan(ob, mapping, rest, None, plane, lib, label), frames, figures)
+    return ShotPlan(Plan(ob, mapping, rest, None, plane, lib, label, options_for(scene, plane)), frames, figures)
 
 
 class ShotSolve:
@@ -55,7 +55,7 @@ class ShotSolve:
         self.done, self.total = 0, len(shot_plan.frames)
         self.outcomes = None
         self._steps = solve_shot(shot_plan.figures, shot_plan.plan.library, top_k=s.top_k,
-                                 feet_on_floor=bool(s.feet_on_floor), options=OPTIONS,
+                                 feet_on_floor=bool(s.feet_on_floor), options=shot_plan.plan.options,
                                  sequence=SequenceOptions(per_frame=per_frame))
 
     @property

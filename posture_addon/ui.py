@@ -6,6 +6,8 @@ from ..core.body import ROOT_DIRECTION_NAMES, SEGMENT_NAMES
 from .properties import ROOT_DIRECTION_HELP
 from .reconstruction import find_armature
 
+UPRIGHT_FROM_DEG = 0.5     # an estimated pitch this large offers Stand Upright (a rig leans by it)
+
 
 class _Panel:
     bl_space_type = 'VIEW_3D'
@@ -167,9 +169,13 @@ class POSTURE_PT_reconstruct(_Panel, bpy.types.Panel):
         row = layout.row(align=True)
         row.prop(s, "top_k")
         row.prop(s, "feet_on_floor", text="Core Feet")
+        layout.prop(s, "pitch_source")
         layout.operator("posture.reconstruct", icon='ARMATURE_DATA')
         if last.info:
             layout.label(text=last.info)
+        if last.armature is not None and s.pitch_source == 'ESTIMATE' and abs(last.pitch_deg) >= UPRIGHT_FROM_DEG:
+            layout.operator("posture.stand_upright", icon='ORIENTATION_GIMBAL',
+                            text=f"Stand Upright (tilt the camera {last.pitch_deg:+.1f} deg)")
         if len(last.residuals):
             col = layout.column(align=True)
             col.label(text=f"Joints from markers: mean {last.residual_mean_px:.1f} px")

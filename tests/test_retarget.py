@@ -236,3 +236,23 @@ def test_marker_distances_are_per_joint_and_nan_where_hidden():
     pixels[5] = [3.0, 4.0]
     d = rt.marker_distances(pixels, markers)
     assert d[5] == 5.0 and np.isnan(d[3]) and np.count_nonzero(np.nan_to_num(d)) == 1
+
+
+# ------------------------------------------------------------------ a pitched reference camera
+
+@pytest.mark.parametrize("pitch", [-20.0, 0.0, 7.5, 40.0])
+@pytest.mark.parametrize("heading", [0.0, 1.1, -2.5])
+def test_a_pitched_cameras_level_frame_and_pitch(pitch, heading):
+    """Blender's world (Z up): a camera heading anywhere, pitched down by `pitch`: its level frame
+    has the world's up as y, and camera = level @ pitch_rotation(pitch).T, as core's frames are."""
+    from core.body import pitch_rotation
+    from core.retarget import camera_pitch_deg, level_camera, pitched_camera
+    level = np.array([[math.cos(heading), 0.0, math.sin(heading)], [math.sin(heading), 0.0, -math.cos(heading)],
+                      [0.0, 1.0, 0.0]])                      # core's (right, up, toward) in the world
+    camera = pitched_camera(level, pitch)
+    assert math.isclose(camera_pitch_deg(camera), pitch, abs_tol=1e-9)
+    assert np.allclose(level_camera(camera), level, atol=1e-12)
+    assert np.allclose(camera, level @ pitch_rotation(math.radians(pitch)).T, atol=1e-12)
+    # a person upright in the world, seen by that camera, is core's pitched truth
+    upright = np.array([0.0, 0.0, 1.0])
+    assert np.allclose(camera.T @ upright, pitch_rotation(math.radians(pitch)) @ [0.0, 1.0, 0.0], atol=1e-12)

@@ -72,4 +72,19 @@ class POSTURE_OT_flip_depth(bpy.types.Operator):
         return guarded(self, run)
 
 
-classes = (POSTURE_OT_reconstruct, POSTURE_OT_choose_candidate, POSTURE_OT_flip_depth)
+class POSTURE_OT_stand_upright(bpy.types.Operator):
+    """Tilt the reference camera to the photo camera's estimated pitch, so that the rig stands upright
+    on the world's floor as the person did (the photo and the markers go with the camera)"""
+    bl_idname = "posture.stand_upright"
+    bl_label = "Stand Upright"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    def execute(self, context):
+        def run():
+            result = rc.stand_upright(context, "Stand Upright")
+            return (f"The reference camera now looks {'down' if result.pitch_deg >= 0 else 'up'} by "
+                    f"{abs(result.pitch_deg):.1f} degrees; the rig stands on the world's floor")
+        return guarded(self, run)
+
+
+classes = (POSTURE_OT_reconstruct, POSTURE_OT_choose_candidate, POSTURE_OT_flip_depth, POSTURE_OT_stand_upright)

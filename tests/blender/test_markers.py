@@ -140,9 +140,10 @@ def test_scene_frames_rig_placement_and_library(clean, tmp_path):
     rest = pa.rigs.rest_joints(ob, mapping)
     plane = pa.scene.image_plane(clean.scene)
     rot = plane.armature_rotation(rest)
-    # the rig's up (armature +Z) is the camera's up; its left (+X) is image right
-    assert np.allclose(rot @ [0, 0, 1], plane.rotation()[:, 1])
-    assert np.allclose(rot @ [1, 0, 0], plane.rotation()[:, 0])
+    # the rig's up (armature +Z) is the world's, the level camera's up; its left (+X) is image right
+    assert np.allclose(rot @ [0, 0, 1], [0, 0, 1], atol=1e-12)
+    assert np.allclose(rot @ [0, 0, 1], plane.rotation()[:, 1], atol=1e-6)
+    assert np.allclose(rot @ [1, 0, 0], plane.rotation()[:, 0], atol=1e-6)
     pelvis = rest[body.JOINT_INDEX["pelvis"]]
     matrix, scale = plane.armature_placement(200.0, (250.0, 310.0), rest, pelvis, 1.0)
     assert scale == pytest.approx(200.0 * plane.k)

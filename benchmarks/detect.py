@@ -1,6 +1,6 @@
 """The 2D pose detector (core.detect) on the labelled photos of ../shared/data/photos (issue 11).
 
-    .venv/bin/python benchmarks/detect.py ../shared/data/photos [--half dev|test] [--quick]
+    .venv/bin/python benchmarks/detect.py ../shared/data/photos [--half dev|test] [--quick] [--list]
                                           [--renders out/samples] [--sheets DIR]
 
 The photos' SOURCE.md describes the seven data sets (AIC, CrowdPose, OCHuman, MHP, JHMDB,
@@ -14,7 +14,7 @@ least half of the labelled joints lie within 0.2 box heights of their labels. Pr
 - the hidden-joint flags (confidence below 0.5, or null) against the labels, on AIC, CrowdPose and
   OCHuman (the only sets that mark occluded joints, with v = 1);
 - the root direction the detector gives each person (to judge against the photo by eye);
-- the time per image (the detector's call, after its one-off import);
+- the time per image (the detector's call, after its one-off import) and the looks at the box it took;
 - end to end, on the people found: the reconstruction (built-in library) from the detected markers
   against the one from the labelled markers, as the mean segment angle between them, and both
   against MediaPipe's own 3D (angles, and how many depth signs agree with it);
@@ -23,7 +23,8 @@ least half of the labelled joints lie within 0.2 box heights of their labels. Pr
 
 The people are split into two halves by a fixed rule (`split`): DEV, on which core.detect's
 parameters are chosen, and TEST, the number that counts. Every figure is printed per half.
---quick leaves out the end-to-end reconstructions (for iterating on DEV).
+--quick leaves out the end-to-end reconstructions (for iterating on DEV); --list prints each person
+(found or missed, mean error, looks).
 
 --sheets DIR writes one contact sheet per person: the photo with the detected and the labelled
 markers, and the two reconstructions. Nothing of the shared data is written into the repository.
@@ -162,13 +163,25 @@ def match(person: Person, figure: dict | None) -> tuple[bool, float]:
     return bool((e <= FOUND_WITHIN).sum() * 2 >= len(e)), float(located.mean()) if len(located) else float("nan")
 
 
+class Counted:
+    """The detector, its landmark model's calls counted (the looks find_person takes)."""
+
+    def __init__(self, detector):
+        self.detector, self.calls = detector, 0
+
+    def landmarks(self, rgb, expected=False):
+        self.calls += 1
+        return self.detector.landmarks(rgb, expected)
+
+
 def detect_person(detector, rgb, path, box):
-    """(figure dict or None, Landmarks or None, seconds)."""
+    """(figure dict or None, Landmarks or None, seconds, looks)."""
+    counted = Counted(detector)
     t0 = time.perf_counter()
-    found = detect.find_person(detector, rgb, box)
+    found = detect.find_person(counted, rgb, box)
     seconds = time.perf_counter() - t0
     figure = None if found is None else detect.figure_dict(found, rgb.shape[1], rgb.shape[0], path)
-    return figure, found, seconds
+    return figure, found, seconds, counted.calls
 
 
 def world_joints(found) -> np.ndarray:
@@ -204,7 +217,7 @@ def _summary(values) -> str:
     return f"mean {100 * v.mean():.1f}%, median {100 * np.median(v):.1f}% (n={len(v)})" if len(v) else "n=0"
 
 
-def evaluate_photos(photos, sheets=None, halves=("dev", "test"), quick=False):
+def evaluate_photos(photos, sheets=None, halves=("dev", "test"), quick=False, listed=False):
     from core.library import BUILTIN, open_library
     from core.metrics import depth_sign_counts, segment_angle_error_deg
 
@@ -217,9 +230,10 @@ def evaluate_photos(photos, sheets=None, halves=("dev", "test"), quick=False):
         rows = []
         for person in people:
             rgb = detector.read_image(person.image)
-            with_box, found_box, s_box = detect_person(detector, rgb, person.image, person.box())
-            whole, _, s_whole = detect_person(detector, rgb, person.image, None)
+            with_box, found_box, s_box, looks = detect_person(detector, rgb, person.image, person.box())
+            whole, _, s_whole, _ = detect_person(detector, rgb, person.image, None)
             row = {"person": person, "figure": with_box, "box": match(person, with_box), "seconds": (s_box, s_whole),
+                   "looks": looks,
                    "whole": match(person, whole), "errors": None if with_box is None else errors(person, with_box)}
             if row["box"][0] and not quick:
                 auto = reconstruction(labelled_figure(person, "auto"), library, person.label)
@@ -244,10 +258,10 @@ def evaluate_photos(photos, sheets=None, halves=("dev", "test"), quick=False):
         detector.close()
     for half in halves:
         print(f"==== {half.upper()} ====")
-        report([r for r in rows if r["person"].half == half], import_s)
+        report([r for r in rows if r["person"].half == half], import_s, listed)
 
 
-def report(rows, import_s):
+def report(rows, import_s, listed=False):
     n = len(rows)
     print(f"{n} labelled people (>= {MIN_LABELLED} of the 14 joints) on "
           f"{len({r['person'].image for r in rows})} photos of {len({r['person'].set for r in rows})} data sets")
@@ -256,8 +270,9 @@ def report(rows, import_s):
     print("per set, found with the box / on the photo / mean error with the box (box heights):")
     for name in dict.fromkeys(r["person"].set for r in rows):
         mine = [r for r in rows if r["person"].set == name]
+        errors_found = [r["box"][1] for r in mine if r["box"][0]]
         print(f"  {name:12s} {sum(r['box'][0] for r in mine)}/{len(mine)}  {sum(r['whole'][0] for r in mine)}/"
-              f"{len(mine)}  {np.nanmean([r['box'][1] for r in mine if r['box'][0]] or [np.nan]) * 100:.1f}%")
+              f"{len(mine)}  " + (f"{np.mean(errors_found) * 100:.1f}%" if errors_found else "-"))
     found = [r for r in rows if r["box"][0]]
     print(f"error with the box, people found, mean over each person's located joints: "
           f"{_summary([r['box'][1] for r in found])}")
@@ -282,12 +297,20 @@ def report(rows, import_s):
         flagged_seen += int((lab & ~r["person"].hidden & low).sum())
     print(f"hidden-joint flags (confidence < 0.5 or null) on {', '.join(OCCLUSION_SETS)}: "
           f"{flagged_hidden}/{hidden} occluded joints flagged, {flagged_seen}/{seen} visible joints flagged")
-    print("root direction, detector's (3D landmarks) vs the project's auto on the labels, per person found:")
-    print("  " + ", ".join(f"{r['person'].label.split('#')[0].split('/')[-1][:12]}#{r['person'].label.split('#')[1]}"
-                           f" {r['k'][0]}/{r['k'][1]}" for r in found))
+    if any("k" in r for r in found):
+        print("root direction, detector's (3D landmarks) vs the project's auto on the labels, per person found:")
+        print("  " + ", ".join(f"{r['person'].label.split('#')[0].split('/')[-1][:12]}#{r['person'].label.split('#')[1]}"
+                               f" {r['k'][0]}/{r['k'][1]}" for r in found if "k" in r))
     s = np.array([r["seconds"] for r in rows]) * 1000
+    looks = np.array([r["looks"] for r in rows])
     print(f"time per image: with the box mean {s[:, 0].mean():.0f} ms (median {np.median(s[:, 0]):.0f}), "
           f"on the photo mean {s[:, 1].mean():.0f} ms (n={len(s)}); import and model load {import_s:.1f} s")
+    print(f"looks at the box per person: mean {looks.mean():.1f}, median {np.median(looks):.0f}, "
+          f"one look for {(looks == 1).sum()}/{len(looks)}")
+    if listed:
+        print("per person: found with the box, mean error, looks")
+        for r in rows:
+            print(f"  {'found ' if r['box'][0] else 'MISSED'} {100 * r['box'][1]:5.1f}%  {r['looks']}  {r['person'].label}")
     a = np.array([r["angles"] for r in found if "angles" in r])
     failed = [r for r in found if "failed" in r]
     if len(a):
@@ -370,8 +393,9 @@ def main(argv=None):
     parser.add_argument("--sheets", help="write a contact sheet per person found into this folder")
     parser.add_argument("--half", choices=("dev", "test"), help="one half only (tune on dev)")
     parser.add_argument("--quick", action="store_true", help="no end-to-end reconstructions")
+    parser.add_argument("--list", action="store_true", help="each person: found, error, looks (the misses)")
     args = parser.parse_args(argv)
-    evaluate_photos(args.photos, args.sheets, (args.half,) if args.half else ("dev", "test"), args.quick)
+    evaluate_photos(args.photos, args.sheets, (args.half,) if args.half else ("dev", "test"), args.quick, args.list)
     if args.renders:
         evaluate_renders(args.renders)
 

@@ -41,6 +41,16 @@ MIDPOINTS = {"pelvis": ("left_hip", "right_hip"), "neck": ("left_shoulder", "rig
 
 BOX_MARGIN = 0.25        # a person's box grown by this much per side: what the detector sees next
 MIN_HEIGHT_IN_BOX = 0.3  # the person found in a box is at least this share of its height
+# The looks at a box (find_person): the box as given, then grown by BOX_MARGIN per side (what a
+# tight box cut off), each upright and turned by one, two and three quarters (the person detector
+# misses or misreads a lying or upside-down person, and a person it misreads in one look it often
+# reads right in a turned one). A look whose person fits the box to CLEAR_FIT (fit()) ends the
+# search, so a clear person costs one look. Chosen on the DEV half of the labelled photos
+# (benchmarks/detect.py): 17 -> 21 of 21 people found.
+LOOK_MARGINS = (0.0, BOX_MARGIN)
+QUARTER_TURNS = (0, 1, 2, 3)
+CLEAR_FIT = 0.7
+VISIBILITY_WEIGHT = 0.5  # in a look's score, beside the fit and the torso's offset from the box's centre
 # MediaPipe's person detector keeps a person at a score of 0.5; inside a box that the user drew
 # (or around the person of the previous frame) 0.1 is enough: 32 of the 38 labelled people of
 # ../shared/data/photos found instead of 27 (benchmarks/detect.py)
@@ -58,6 +68,19 @@ class Landmarks:
 
     def shifted(self, offset) -> "Landmarks":
         return Landmarks(self.points + np.asarray(offset, dtype=np.float64), self.visibility, self.world)
+
+    def turned_back(self, turns: int, width: int, height: int) -> "Landmarks":
+        """Found on a width x height image turned counter-clockwise by `turns` quarter turns
+        (np.rot90): the same person on the image as it was. Undoing one quarter turn of an image
+        whose width was w takes its pixel (u, v) to (w - v, u) and a direction (x, y) to (-y, x):
+        the 3D landmarks turn with the image (they are in the camera's frame)."""
+        points, world = self.points, self.world
+        for k in range(turns % 4, 0, -1):
+            w = width if k % 2 == 1 else height          # the width before the k-th turn
+            points = np.column_stack([w - points[:, 1], points[:, 0]])
+            if world is not None:
+                world = np.column_stack([-world[:, 1], world[:, 0], world[:, 2]])
+        return Landmarks(points, self.visibility, world)
 
     def box(self) -> np.ndarray:
         """The person's box (x0, y0, x1, y1) around the landmarks the model sees."""
@@ -194,28 +217,73 @@ def crop_box(box, width: int, height: int, margin: float = 0.0):
 
 def find_person(detector, rgb: np.ndarray, box=None) -> Landmarks | None:
     """The person inside `box` (pixels; None: the most prominent person of the whole image), in the
-    image's pixels. The detector sees the box, then, if it finds nobody whose torso lies in it, the
-    box grown by BOX_MARGIN per side (what a tight box cut off). Inside a box someone is expected,
-    so a fainter detection is accepted there."""
+    image's pixels. The model takes the looks at the box (LOOK_MARGINS, each at QUARTER_TURNS) in
+    turn; of the people found whose torso lies in the box, the one who fits it best, is centred in it
+    and is seen most surely is taken, at once when they fit it to CLEAR_FIT. Where two people share
+    the box (the nearer player, a dance partner), the user's is the one the box frames: one look
+    finds one, another the other. Inside a box someone is expected, so a fainter detection is
+    accepted there. One look per person found is chosen, never an average of looks: averaging
+    three looks helped DEV and hurt TEST (BENCHMARKS.md §11)."""
     if box is None:
         return detector.landmarks(rgb, expected=False)
-    for margin in (0.0, BOX_MARGIN):
+    best, best_score = None, -math.inf
+    for margin in LOOK_MARGINS:
         crop = crop_box(box, rgb.shape[1], rgb.shape[0], margin)
         if crop is None:
             return None
-        x0, y0, x1, y1 = crop
-        found = detector.landmarks(rgb[y0:y1, x0:x1], expected=True)
-        if found is not None and in_box(found.shifted((x0, y0)), box):
-            return found.shifted((x0, y0))
-    return None
+        for turns in QUARTER_TURNS:
+            found = seen(detector, rgb, crop, turns)
+            if found is None or not in_box(found, box):
+                continue
+            score = fit(found, box) - centre_offset(found, box) + VISIBILITY_WEIGHT * body_visibility(found)
+            if score > best_score:
+                best, best_score = found, score
+            if fit(found, box) >= CLEAR_FIT:
+                return best
+    return best
 
 
 def in_box(found: Landmarks, box) -> bool:
     """The person found is the box's: the torso's centre inside it, and not a small figure in a corner."""
     x0, y0, x1, y1 = box
-    u, v = found.points[[LANDMARK[n] for n in MIDPOINTS["pelvis"] + MIDPOINTS["neck"]]].mean(axis=0)
+    u, v = torso_centre(found)
     person = found.box()
     return x0 <= u <= x1 and y0 <= v <= y1 and person[3] - person[1] >= MIN_HEIGHT_IN_BOX * (y1 - y0)
+
+
+def torso_centre(found: Landmarks) -> np.ndarray:
+    return found.points[[LANDMARK[n] for n in MIDPOINTS["pelvis"] + MIDPOINTS["neck"]]].mean(axis=0)
+
+
+def seen(detector, rgb: np.ndarray, crop, turns: int) -> Landmarks | None:
+    """The person the model finds in the pixel rectangle `crop` of the image, turned counter-clockwise
+    by `turns` quarter turns, in the image's pixels."""
+    x0, y0, x1, y1 = crop
+    found = detector.landmarks(np.ascontiguousarray(np.rot90(rgb[y0:y1, x0:x1], turns)), expected=True)
+    return None if found is None else found.turned_back(turns, x1 - x0, y1 - y0).shifted((x0, y0))
+
+
+def fit(found: Landmarks, box) -> float:
+    """How well the person found fills the box: the IoU of all their landmarks' box with the box
+    less its BOX_MARGIN (a box is a person's box grown by BOX_MARGIN per side, as the benchmark's
+    and a movie's next crop are)."""
+    person = np.concatenate([found.points.min(axis=0), found.points.max(axis=0)])
+    inner = grown(box, -BOX_MARGIN / (1 + 2 * BOX_MARGIN))
+    overlap = np.prod(np.clip(np.minimum(person[2:], inner[2:]) - np.maximum(person[:2], inner[:2]), 0, None))
+    union = np.prod(person[2:] - person[:2]) + np.prod(inner[2:] - inner[:2]) - overlap
+    return float(overlap / union) if union > 0 else 0.0
+
+
+def centre_offset(found: Landmarks, box) -> float:
+    """The torso centre's distance from the box's centre, in box widths and heights."""
+    x0, y0, x1, y1 = map(float, box)
+    torso = torso_centre(found)
+    return float(np.hypot((torso[0] - (x0 + x1) / 2) / (x1 - x0), (torso[1] - (y0 + y1) / 2) / (y1 - y0)))
+
+
+def body_visibility(found: Landmarks) -> float:
+    """The mean visibility of the 12 landmarks that are joints of the body model."""
+    return float(found.visibility[list(LANDMARK.values())].mean())
 
 
 def root_direction(world) -> int | str:

@@ -38,7 +38,8 @@ class StubDetector:
     rectangle of pixels whose red value is their label, whose green value is the root direction k
     they are seen from, and whose blue value is half their whole width where the image's right edge
     cuts them (else 0); the model finds the largest one in the image it is shown (the most
-    prominent person), and gives 3D landmarks seen from k."""
+    prominent person), upright there (head at the top), and gives 3D landmarks seen from k. Like
+    MediaPipe's person detector it misses a lying person: a rectangle wider than tall."""
 
     def __init__(self):
         self.closed, self.shown = False, []
@@ -66,6 +67,8 @@ class StubDetector:
         k, half_width = map(int, rgb[rows[0], cols[0], 1:])
         corner = np.array([cols.min(), rows.min()])
         size = np.array([2 * half_width or np.ptp(cols) + 1, np.ptp(rows) + 1])
+        if np.ptp(cols) > np.ptp(rows):
+            return None
         points = corner + CANON * size
         visibility = np.full(33, 0.95)
         visibility[WEAK] = 0.3
@@ -186,28 +189,110 @@ def test_the_most_prominent_person_or_the_one_in_the_box(tmp_path, stub):
     photo = save(tmp_path / "two.png", image(people=people))
     assert run_main("detect", photo, "-o", tmp_path / "big") == (0, "")
     assert figures(tmp_path / "big")["two.json"]["root_direction"] == 5
+    looks = len(stub.shown)
     assert run_main("detect", photo, "-o", tmp_path / "small", "--box", 10, 10, 60, 100) == (0, "")
     small = figures(tmp_path / "small")["two.json"]
     assert small["root_direction"] == 1 and small["joints"]["neck"][0] < 60
-    assert stub.shown[-1] == (90, 50)                                   # the model saw the box
+    assert stub.shown[looks] == (90, 50)                                # the model saw the box first
 
 
 def test_a_person_outside_the_box_is_not_the_boxs_so_the_box_is_grown():
-    class Model:                      # finds someone beside the box first, then the box's person
+    class Model:          # finds someone beside the box in the box, the box's person in the grown box
         def __init__(self):
             self.shown = []
 
         def landmarks(self, rgb, expected=False):
             self.shown.append((rgb.shape[:2], expected))
-            corner = (-40, 50) if len(self.shown) == 1 else (60, 50)
-            return detect.Landmarks(np.array(corner) + CANON * (20, 100), np.ones(33))
+            corner = {(160, 100): (-40, 50), (240, 150): (60, 50)}.get(rgb.shape[:2])
+            return None if corner is None else detect.Landmarks(np.array(corner) + CANON * (20, 100), np.ones(33))
 
     model = Model()
     found = detect.find_person(model, np.zeros((300, 200, 3), np.uint8), (50, 40, 150, 200))
-    assert model.shown == [((160, 100), True), ((240, 150), True)]      # the box, then grown by 25% per side
+    box, turned, grown, grown_turned = ((160, 100), True), ((100, 160), True), ((240, 150), True), ((150, 240), True)
+    assert model.shown == [box, turned] * 2 + [grown, grown_turned] * 2  # the box, then grown by 25% per side,
+    #                                                                      each turned by 0, 1, 2, 3 quarters
     assert np.allclose(found.points[11], (25 + 60 + 0.65 * 20, 0 + 50 + 0.2 * 100))  # + the grown crop's corner
-    assert detect.find_person(model, np.zeros((300, 200, 3), np.uint8), None) is not None
-    assert model.shown[-1] == ((300, 200), False)                       # no box: a sure detection only
+    assert detect.find_person(model, np.zeros((300, 200, 3), np.uint8), (0, 0, 100, 160)) is None  # nobody in it
+    assert detect.find_person(model, np.zeros((300, 200, 3), np.uint8), None) is None
+    assert model.shown[-1] == ((300, 200), False)                       # no box: one sure detection only
+
+
+@pytest.mark.parametrize("turns", range(4))
+def test_a_turned_look_is_turned_back(turns):
+    # pixels (x, y) of a 7 x 5 image, found at their centres on the image turned by np.rot90
+    rgb = np.zeros((5, 7, 3), np.uint8)
+    pixels = np.array([(0, 0), (6, 1), (2, 4), (5, 3)])
+    rgb[pixels[:, 1], pixels[:, 0], 0] = np.arange(1, 5)
+    turned = np.rot90(rgb, turns)
+    seen = np.array([np.argwhere(turned[:, :, 0] == i)[0][::-1] for i in range(1, 5)]) + 0.5
+    world = np.column_stack([seen - seen[0], np.arange(4.0)])          # in the turned camera's frame
+    back = detect.Landmarks(seen, np.ones(4), world).turned_back(turns, 7, 5)
+    assert np.allclose(back.points, pixels + 0.5)
+    # the 3D turns with the image: its x, y are the image's directions, its z (depth) unchanged
+    assert np.allclose(back.world[:, :2], back.points - back.points[0]) and np.allclose(back.world[:, 2], range(4))
+
+
+def test_a_lying_person_is_found_turned_and_turned_back(tmp_path, stub):
+    photo = save(tmp_path / "floor.png", image(width=300, height=200, people=[(1, 3, 40, 80, 260, 150)]))
+    assert run_main("detect", photo, "-o", tmp_path / "whole")[0] == 2      # missed upright: no figure
+    status, err = run_main("detect", photo, "-o", tmp_path / "out", "--box", 20, 60, 280, 170)
+    assert status == 0, err
+    joints = {n: np.array(p) for n, p in figures(tmp_path / "out")["floor.json"]["joints"].items() if p is not None}
+    for name in ("neck", "pelvis", "left_shoulder", "right_knee"):
+        assert 40 <= joints[name][0] <= 260 and 80 <= joints[name][1] <= 150, name   # on the person
+    along = joints["neck"] - joints["pelvis"]
+    assert abs(along[0]) > 5 * abs(along[1])                            # the torso lies along the floor
+    assert (260, 110) in stub.shown                                     # a turned look found them
+
+
+class Painted:
+    """A landmark model reading people painted as pixels (red: the landmark's index + 1, green: the
+    person), turned or not: the n-th look finds person n % 2 + 1 (the nearer player in one look, the
+    user's in another, as MediaPipe reads two looks at one box)."""
+
+    def __init__(self):
+        self.looks, self.found = 0, []
+
+    def landmarks(self, rgb, expected=False):
+        person, self.looks = self.looks % 2 + 1, self.looks + 1
+        points = np.full((33, 2), np.nan)
+        for i in range(33):
+            at = np.argwhere((rgb[:, :, 0] == i + 1) & (rgb[:, :, 1] == person))
+            if len(at):
+                points[i] = at[0][::-1] + 0.5
+        seen = ~np.isnan(points[:, 0])
+        points[~seen] = points[seen].mean(axis=0)                        # a guess where it sees nothing
+        self.found.append(detect.Landmarks(points, np.where(seen, 0.9, 0.1)))
+        return self.found[-1]
+
+
+def paint(rgb, person, corner, size):
+    for i, (u, v) in enumerate(CANON):
+        x, y = int(corner[0] + u * size[0]), int(corner[1] + v * size[1])
+        if 0 <= x < rgb.shape[1] and 0 <= y < rgb.shape[0]:
+            rgb[y, x] = (i + 1, person, 0)
+
+
+def test_where_two_people_share_the_box_the_one_it_frames_is_taken():
+    rgb = np.zeros((400, 300, 3), np.uint8)
+    paint(rgb, 1, (60, 60), (160, 300))              # the nearer player: torso in the box, larger, cut by it
+    paint(rgb, 2, (110, 120), (60, 120))             # the user's person, framed by the box
+    box = (90, 100, 190, 280)
+    model = Painted()
+    found = detect.find_person(model, rgb, box)
+    assert model.looks == 2                          # the second look framed them clearly (CLEAR_FIT)
+    assert np.allclose(found.points[11], (110 + int(0.65 * 60) + 0.5, 120 + int(0.2 * 120) + 0.5))
+    nearer = model.found[0].shifted(box[:2])         # the first look's, in the box too, but it fits worse
+    assert detect.in_box(nearer, box) and detect.fit(nearer, box) < detect.fit(found, box) < 1.0
+
+
+def test_a_person_who_fills_the_box_costs_one_look(tmp_path, stub):
+    photo = save(tmp_path / "one.png", image(people=[(1, 2, 50, 40, 150, 200)]))
+    landmarks = detect.Landmarks(np.array((50, 40)) + CANON * (100, 160), np.ones(33))
+    box = detect.grown(np.concatenate([landmarks.points.min(axis=0), landmarks.points.max(axis=0)]))
+    assert detect.fit(landmarks, box) == pytest.approx(1.0)
+    found = detect.find_person(stub, stub.read_image(photo), box)
+    assert len(stub.shown) == 1 and np.allclose(found.points, landmarks.points)
 
 
 def test_a_movie_follows_the_person_of_the_previous_frame(tmp_path, stub):

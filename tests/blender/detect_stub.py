@@ -4,7 +4,9 @@
 Its shot is FRAMES frames of WIDTH x HEIGHT pixels whatever file it is given (a movie's frame, or a
 sequence's image by the number in its name). On frame i a person stands with the top-left of their
 rectangle at PERSON(i): label-1 pixels the model finds in whatever crop it is shown, so following
-the person frame to frame crops around them as MediaPipe's would. On odd frames they stand lower,
+the person frame to frame crops around them as MediaPipe's would; their top row (the head) is green,
+and like MediaPipe's person detector the model misses them lying or upside down (in a crop turned by
+a quarter or a half). On odd frames they stand lower,
 so their ankles are below the image (null joints); frames in NOBODY have no one.
 """
 
@@ -37,6 +39,7 @@ def frame(i, nobody=()) -> np.ndarray:
     if i not in nobody:
         x0, y0 = person(i).astype(int)
         rgb[y0:y0 + SIZE[1], x0:x0 + SIZE[0], 0] = 1
+        rgb[y0, x0:x0 + SIZE[0], 1] = 1
     return rgb
 
 
@@ -63,6 +66,9 @@ class Stub:
         if not len(rows):
             return None
         size = np.array([np.ptp(cols) + 1, np.ptp(rows) + 1])
+        head = np.nonzero((rgb[:, :, 0] == 1) & (rgb[:, :, 1] == 1))[0]
+        if size[0] > size[1] or (len(head) and head.min() != rows.min()):
+            return None
         points = np.array([cols.min(), rows.min()]) + CANON * size
         visibility = np.full(33, 0.9)
         visibility[WEAK] = 0.3

@@ -95,11 +95,12 @@ def test_detected_markers_hidden_and_flagged(reference, posture, op, monkeypatch
 def test_the_person_in_a_box_or_around_the_markers(reference, posture, op, monkeypatch):
     stub = stubbed(monkeypatch, op, Stub())
     assert bpy.ops.posture.detect_markers(person='BOX', box=(100, 50, 500, 550)) == {'FINISHED'}
-    assert stub.shown[-1] == (500, 400)
+    assert stub.shown[0] == (500, 400)                                  # the box, first
+    looks = len(stub.shown)
     assert bpy.ops.posture.detect_markers(person='MARKERS') == {'FINISHED'}
     # first, the visible markers' box (210..390 x 150..460) grown by 25% per side (the stub's person,
     # at fixed pixels of whatever it is shown, then lies outside that box: the box is grown again)
-    assert np.allclose(stub.shown[-2], (460 - 150 + 2 * 0.25 * 310, 390 - 210 + 2 * 0.25 * 180), atol=2)
+    assert np.allclose(stub.shown[looks], (460 - 150 + 2 * 0.25 * 310, 390 - 210 + 2 * 0.25 * 180), atol=2)
     refused("X1 > X0", person='BOX', box=(100, 50, 50, 550))
 
 

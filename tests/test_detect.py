@@ -37,9 +37,10 @@ class StubDetector:
     An image is an .npy array under any suffix (a movie: frames x H x W x 3). A person is a
     rectangle of pixels whose red value is their label, whose green value is the root direction k
     they are seen from, and whose blue value is half their whole width where the image's right edge
-    cuts them (else 0); the model finds the largest one in the image it is shown (the most
-    prominent person), upright there (head at the top), and gives 3D landmarks seen from k. Like
-    MediaPipe's person detector it misses a lying person: a rectangle wider than tall."""
+    cuts them (else 0), plus 128 on their top row (the head); the model finds the largest one in
+    the image it is shown (the most prominent person) and gives 3D landmarks seen from k. Like
+    MediaPipe's person detector it misses a person lying or upside down there: a rectangle wider
+    than tall, or with the head row not at its top."""
 
     def __init__(self):
         self.closed, self.shown = False, []
@@ -64,10 +65,11 @@ class StubDetector:
         if (labels == 99).any():
             raise RuntimeError("the stub's model fails")
         rows, cols = np.nonzero(rgb[:, :, 0] == labels[np.argmax(counts)])
-        k, half_width = map(int, rgb[rows[0], cols[0], 1:])
+        k, half_width = int(rgb[rows[0], cols[0], 1]), int(rgb[rows[0], cols[0], 2]) % 128
         corner = np.array([cols.min(), rows.min()])
         size = np.array([2 * half_width or np.ptp(cols) + 1, np.ptp(rows) + 1])
-        if np.ptp(cols) > np.ptp(rows):
+        head = rows[rgb[rows, cols, 2] >= 128]
+        if np.ptp(cols) > np.ptp(rows) or (len(head) and head.min() != rows.min()):
             return None
         points = corner + CANON * size
         visibility = np.full(33, 0.95)
@@ -90,6 +92,7 @@ def image(width=200, height=300, people=()):
     rgb = np.zeros((height, width, 3), np.uint8)
     for label, k, x0, y0, x1, y1 in people:
         rgb[y0:y1, x0:x1] = (label, k, (x1 - x0) // 2 if x1 > width else 0)
+        rgb[y0, x0:x1, 2] += 128
     return rgb
 
 

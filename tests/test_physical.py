@@ -45,7 +45,8 @@ def test_projection_reproduces_the_figure_and_lengths_are_the_given_ones(seed, t
     for j, name in enumerate(SEGMENT_NAMES):
         a, b = d2[j], seg[j, :2]
         assert abs(a[0] * b[1] - a[1] * b[0]) <= 1e-9 * np.linalg.norm(a) * np.linalg.norm(b) + 1e-12, name
-        assert np.dot(a, b) > 0, name
+        # (or, where noise leaves the image length within its spread of zero, straight at the camera)
+        assert np.dot(a, b) > 0 or math.isclose(abs(seg[j, 2]), lengths[j], rel_tol=1e-9), name
         # the paper's Eq. (5) keeps the image length of segments not laid flat: s |xy| = l_F
         if method == "paper" and name not in result.flat:
             assert math.isclose(np.linalg.norm(b) * result.scale, np.linalg.norm(a), rel_tol=1e-9)

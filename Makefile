@@ -9,7 +9,7 @@ VENV45 := .venv-bpy45
 STAMP45 := $(VENV45)/.installed
 STAMP_DETECT := $(VENV)/.detect-installed
 
-.PHONY: setup setup-bpy45 setup-detect test test-core demo package library clean
+.PHONY: setup setup-bpy45 setup-detect test test-core demo package companion library clean
 
 setup: $(STAMP)
 
@@ -56,6 +56,12 @@ demo: setup
 
 package: setup
 	$(PY) tools/build_extension.py --output-dir dist
+
+# The Posture Detector companion extension for one platform (PLATFORM=linux-x64, windows-x64,
+# macos-arm64 or macos-x64; default this machine's): downloads ~130 MB of pinned wheels, so `make
+# test` does not depend on it. WHEELS=DIR takes already downloaded wheels instead.
+companion: setup
+	$(PY) tools/build_companion.py --output-dir dist $(if $(PLATFORM),--platform $(PLATFORM)) $(if $(WHEELS),--wheels $(WHEELS))
 
 library: setup
 	$(PY) -m core build-library builtin -o out/builtin.npz

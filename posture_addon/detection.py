@@ -1,12 +1,17 @@
 """Detecting the markers with the optional 2D pose detector, for the Detect Markers operator
 (operators/detect.py; issue 11, a shot: issue 10).
 
-The detector (core.detect: MediaPipe Pose 0.10.21 and OpenCV) runs in Blender's process when it can
-be imported there and no other add-on has loaded a protobuf it cannot live with (>= 5: Blender
-shares one site-packages among extensions). Otherwise it runs as `python -m core detect` in the
-Python named by the add-on preference "Detector Python" (one with numpy<2 and
-requirements-detect.txt, such as the repository's .venv after `make setup-detect`), in its own
-process, where no other add-on's packages reach it.
+The detector (core.detect: MediaPipe Pose 0.10.21 and OpenCV) runs, the first of these that can:
+1. in Blender's process, when its pinned version can be imported there and no other add-on has
+   loaded a protobuf it cannot live with (>= 5: Blender shares one site-packages among extensions);
+2. through the Posture Detector companion extension (tools/build_companion.py), which carries the
+   detector's packages unpacked in a private folder that Blender never puts on its path: `core
+   detect` in a child process of Blender's own Python, isolated (-I: no PYTHONPATH, no user site),
+   that private folder then this extension's core first on its path, so no other add-on's
+   packages reach it and none of the companion's reach Blender;
+3. as `python -m core detect` in the Python named by the add-on preference "Detector Python" (one
+   with numpy<2 and requirements-detect.txt, such as the repository's .venv after `make
+   setup-detect`), in its own process.
 
 Joints the detector writes as null become hidden markers. Each marker keeps the detector's
 confidence and the place it was put (Object.posture.confidence, .detected_at); draw.py rings the
@@ -29,6 +34,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import dataclass
 
 import bpy
 import numpy as np
@@ -44,6 +50,11 @@ from .draw import FLAG_BELOW
 ADDON = __package__.rsplit(".", 1)[0]         # the extension's own package: its preferences' key
 WHERE = "Detect Markers"
 SUBPROCESS_TIMEOUT_S = 600
+COMPANION, COMPANION_NAME = "posture_detector", "Posture Detector"     # its id (bl_ext.<repo>.<id>), name
+# `core detect` from the companion's private folder and this extension's core (argv: those two folders,
+# then detect's arguments), in an isolated Python whose own path holds none of Blender's extensions
+_COMPANION_BOOT = ("import runpy, sys; sys.path[:0] = sys.argv[1:3]; del sys.argv[1:3]; "
+                   "runpy.run_module('core', run_name='__main__', alter_sys=True)")
 
 
 class POSTURE_AP_preferences(bpy.types.AddonPreferences):
@@ -52,7 +63,8 @@ class POSTURE_AP_preferences(bpy.types.AddonPreferences):
     detector_python: StringProperty(
         name="Detector Python", subtype='FILE_PATH',
         description="A Python 3.9-3.12 with numpy<2 and the detector's packages (requirements-detect.txt), "
-                    "used when the detector cannot be imported in Blender itself")
+                    "used when the detector cannot be imported in Blender itself and the Posture Detector "
+                    "extension is not enabled")
 
     def draw(self, context):
         self.layout.prop(self, "detector_python")
@@ -64,11 +76,15 @@ def detector_python(context) -> str:
 
 
 def detector_importable() -> bool:
-    """mediapipe and cv2 importable here, and no protobuf >= 5 in the way (mediapipe 0.10.21 needs < 5)."""
+    """The pinned mediapipe and cv2 importable here, and no protobuf >= 5 in the way (mediapipe 0.10.21
+    needs < 5). Another add-on may have put another mediapipe into the shared site-packages: newer
+    ones ship no model (issue 11), so only the pinned one runs in process."""
     if importlib.util.find_spec("mediapipe") is None or importlib.util.find_spec("cv2") is None:
         return False
     loaded = sys.modules.get("google.protobuf")
     try:
+        if importlib.metadata.version("mediapipe") != core_detect.DETECTOR.split("==")[1]:
+            return False
         version = getattr(loaded, "__version__", None) or importlib.metadata.version("protobuf")
     except importlib.metadata.PackageNotFoundError:
         return False
@@ -95,16 +111,20 @@ def _core_root() -> str:
     return os.path.dirname(os.path.dirname(os.path.abspath(core_detect.__file__)))
 
 
-def _command(python, inputs, out, box, every=1) -> list:
-    if not os.path.isfile(python):
-        raise BadInput(python, "no such file: set the add-on preference Detector Python to a Python with the "
-                               "detector's packages")
-    command = [python, "-m", "core", "detect", *inputs, "-o", out]
-    if box is not None:
-        command += ["--box", *(f"{v:.6g}" for v in box)]
-    if every > 1:
-        command += ["--every", str(every)]
-    return command
+@dataclass(frozen=True)
+class Child:
+    """`core detect` in a child process: the command before detect's arguments, and what runs it (for
+    the reports)."""
+    prefix: tuple
+    name: str
+
+    def command(self, inputs, out, box, every=1) -> list:
+        command = [*self.prefix, "detect", *inputs, "-o", out]
+        if box is not None:
+            command += ["--box", *(f"{v:.6g}" for v in box)]
+        if every > 1:
+            command += ["--every", str(every)]
+        return command
 
 
 def _failure(returncode, stderr: str) -> BadInput:
@@ -113,15 +133,15 @@ def _failure(returncode, stderr: str) -> BadInput:
     return BadInput(WHERE, lines[-1].removeprefix("error: ") if lines else f"exit status {returncode}")
 
 
-def _through(python, path, box) -> dict:
-    """`python -m core detect` on one image, with this extension's core."""
+def _through(child: Child, path, box) -> dict:
+    """`core detect` on one image in a child process, with this extension's core."""
     with tempfile.TemporaryDirectory(prefix="posture-detect-") as out:
-        command = _command(python, [path], out, box)
+        command = child.command([path], out, box)
         try:
             proc = subprocess.run(command, cwd=_core_root(), capture_output=True, text=True,
                                   timeout=SUBPROCESS_TIMEOUT_S)
         except (OSError, subprocess.TimeoutExpired) as exc:
-            raise BadInput(python, f"cannot run the detector ({exc})") from None
+            raise BadInput(child.name, f"cannot run the detector ({exc})") from None
         figures = sorted(glob.glob(os.path.join(out, "*.json")))
         if proc.returncode != 0 or not figures:
             raise _failure(proc.returncode, proc.stderr)
@@ -129,23 +149,56 @@ def _through(python, path, box) -> dict:
             return json.load(f)
 
 
-def detector_route(context) -> str | None:
-    """Where the detector runs: None in Blender's process, else the Detector Python's path (for
-    `-m core detect`); BadInput where neither can run it."""
+def companion(context):
+    """The enabled Posture Detector extension's module (bl_ext.<repo>.posture_detector, whichever
+    repository it was installed into), or None."""
+    for addon in context.preferences.addons:
+        if addon.module.startswith("bl_ext.") and addon.module.rsplit(".", 1)[-1] == COMPANION:
+            return sys.modules.get(addon.module) or importlib.import_module(addon.module)
+    return None
+
+
+def companion_child(context) -> Child | None:
+    """`core detect` through the companion: Blender's own Python (sys.executable), isolated, with the
+    companion's private folder and then this extension's core first on its path."""
+    module = companion(context)
+    if module is None:
+        return None
+    if sys.version_info[:2] != tuple(module.PYTHON):
+        raise BadInput(COMPANION_NAME, "its packages are built for Python {}.{}, this Blender runs {}.{}: "
+                                       "install the one built for it".format(*module.PYTHON, *sys.version_info[:2]))
+    return Child((sys.executable, "-I", "-c", _COMPANION_BOOT, module.site_packages(), _core_root()),
+                 COMPANION_NAME)
+
+
+def preference_child(context) -> Child | None:
+    """`python -m core detect` in the Python of the preference Detector Python, where it is set."""
+    python = detector_python(context)
+    if not python:
+        return None
+    if not os.path.isfile(python):
+        raise BadInput(python, "no such file: set the add-on preference Detector Python to a Python with the "
+                               "detector's packages")
+    return Child((python, "-m", "core"), python)
+
+
+def detector_route(context) -> Child | None:
+    """Where the detector runs: None in Blender's process, else the child process to run `core
+    detect` in (the companion's, else the Detector Python's); BadInput where none can run it."""
     if detector_importable():
         return None
-    python = detector_python(context)
-    if python:
-        return python
-    raise BadInput(WHERE, "the 2D pose detector is not available in Blender: set the add-on preference "
-                          "Detector Python to a Python that has it (make setup-detect installs it into the "
-                          "repository's .venv)")
+    child = companion_child(context) or preference_child(context)
+    if child is None:
+        raise BadInput(WHERE, f"the 2D pose detector is not available in Blender: install and enable the "
+                              f"{COMPANION_NAME} extension (make companion builds it), or set the add-on "
+                              f"preference Detector Python to a Python that has the detector")
+    return child
 
 
 def detect_figure(context, path, box) -> dict:
     """The detector's posture-figure/1 for the image at `path` (box: pixels or None)."""
-    python = detector_route(context)
-    return _in_process(path, box) if python is None else _through(python, path, box)
+    child = detector_route(context)
+    return _in_process(path, box) if child is None else _through(child, path, box)
 
 
 def reference_image(scene):
@@ -317,11 +370,12 @@ class InProcess(ShotDetect):
 
 
 class Through(ShotDetect):
-    """`python -m core detect` on the movie (or the sequence's files) in the Detector Python, its
-    figures counted as they are written; cancel() stops it. `detect` follows the person through a
-    movie; a sequence's images it takes one by one (each the box's or the most prominent person)."""
+    """`core detect` on the movie (or the sequence's files) in a child process (the companion's or the
+    Detector Python's), its figures counted as they are written; cancel() stops it. `detect` follows
+    the person through a movie; a sequence's images it takes one by one (each the box's or the most
+    prominent person)."""
 
-    def __init__(self, shot_frames, box, python):
+    def __init__(self, shot_frames, box, child: Child):
         super().__init__(shot_frames, box)
         shot = shot_frames
         self._folder = tempfile.TemporaryDirectory(prefix="posture-detect-")
@@ -334,15 +388,12 @@ class Through(ShotDetect):
         self._last = f"{stem}_{shot.indices[-1]:05d}.json" if shot.movie else None
         self._stopped = False
         try:
-            command = _command(python, inputs, self._out, box, shot.every if shot.movie else 1)
+            command = child.command(inputs, self._out, box, shot.every if shot.movie else 1)
             self._log = open(os.path.join(self._folder.name, "stderr.txt"), "w+", encoding="utf-8")
             self._proc = subprocess.Popen(command, cwd=_core_root(), stdout=subprocess.DEVNULL, stderr=self._log)
         except OSError as exc:
             self._folder.cleanup()
-            raise BadInput(python, f"cannot run the detector ({exc})") from None
-        except BadInput:
-            self._folder.cleanup()
-            raise
+            raise BadInput(child.name, f"cannot run the detector ({exc})") from None
 
     def _written(self) -> list:
         return [n for n in os.listdir(self._out) if n in self._names] if os.path.isdir(self._out) else []
@@ -400,9 +451,9 @@ class Through(ShotDetect):
 
 
 def shot_detect(context, shot_frames: ShotFrames, box) -> ShotDetect:
-    """The detector over the frames, in process when it can be, else through the Detector Python."""
-    python = detector_route(context)
-    return InProcess(shot_frames, box) if python is None else Through(shot_frames, box, python)
+    """The detector over the frames, in process when it can be, else in a child process."""
+    child = detector_route(context)
+    return InProcess(shot_frames, box) if child is None else Through(shot_frames, box, child)
 
 
 def shot_root_direction(directions) -> str:

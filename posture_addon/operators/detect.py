@@ -15,7 +15,8 @@ from ._modal import SteppedModal, runs_modal
 
 class POSTURE_OT_detect_markers(SteppedModal, bpy.types.Operator):
     """Place the 14 markers on the reference image with the 2D pose detector, or key them on every frame
-    of a movie or image sequence (optional: make setup-detect, or the add-on preference Detector Python)"""
+    of a movie or image sequence (optional: the Posture Detector extension, or the add-on preference
+    Detector Python)"""
     bl_idname = "posture.detect_markers"
     bl_label = "Detect Markers"
     bl_options = {'REGISTER', 'UNDO'}

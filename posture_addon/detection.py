@@ -167,6 +167,8 @@ def companion_child(context) -> Child | None:
     if sys.version_info[:2] != tuple(module.PYTHON):
         raise BadInput(COMPANION_NAME, "its packages are built for Python {}.{}, this Blender runs {}.{}: "
                                        "install the one built for it".format(*module.PYTHON, *sys.version_info[:2]))
+    if not os.path.isdir(module.site_packages()):
+        raise BadInput(COMPANION_NAME, "its site-packages folder is missing: install it again")
     return Child((sys.executable, "-I", "-c", _COMPANION_BOOT, module.site_packages(), _core_root()),
                  COMPANION_NAME)
 

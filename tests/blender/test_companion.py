@@ -159,9 +159,13 @@ def test_the_companion_comes_before_the_detector_python(companion, op, monkeypat
     assert bpy.ops.posture.detect_markers() == {'FINISHED'}
 
 
-def test_a_companion_for_another_python_says_so(companion, op, monkeypatch):
+def test_a_companion_for_another_python_or_broken_says_so(companion, op, monkeypatch):
     before = h.scene_state(companion)
-    monkeypatch.setattr(op.companion(companion), "PYTHON", (3, 99))
+    module = op.companion(companion)
+    monkeypatch.setattr(module, "site_packages", lambda: os.path.join(installed_folder(), "gone"))
+    with pytest.raises(RuntimeError, match="Posture Detector: its site-packages folder is missing"):
+        bpy.ops.posture.detect_markers()
+    monkeypatch.setattr(module, "PYTHON", (3, 99))
     with pytest.raises(RuntimeError, match=r"Posture Detector: its packages are built for Python 3\.99"):
         bpy.ops.posture.detect_markers()
     assert h.scene_state(companion) == before

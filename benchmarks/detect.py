@@ -240,18 +240,21 @@ def evaluate_photos(photos, sheets=None, halves=("dev", "test"), quick=False, li
                 same = reconstruction(labelled_figure(person, with_box["root_direction"]), library, person.label)
                 mine = reconstruction(with_box, library, person.label)
                 sure = reconstruction({**with_box, "confidence": None}, library, person.label)
+                plain = reconstruction({**with_box, "detector_joints3d": None}, library, person.label)
                 mp3d = world_joints(found_box) if found_box.world is not None else None
                 row["k"] = (with_box["root_direction"], getattr(auto, "root_direction", None))
-                if all(not isinstance(r, str) for r in (auto, same, mine, sure)):
+                if all(not isinstance(r, str) for r in (auto, same, mine, sure, plain)):
                     row["angles"] = (segment_angle_error_deg(mine.joints3d, auto.joints3d),
                                      segment_angle_error_deg(mine.joints3d, same.joints3d),
                                      segment_angle_error_deg(mine.joints3d, mp3d) if mp3d is not None else np.nan,
                                      segment_angle_error_deg(auto.joints3d, mp3d) if mp3d is not None else np.nan,
-                                     segment_angle_error_deg(sure.joints3d, same.joints3d))
+                                     segment_angle_error_deg(sure.joints3d, same.joints3d),
+                                     segment_angle_error_deg(plain.joints3d, same.joints3d),
+                                     segment_angle_error_deg(plain.joints3d, mp3d) if mp3d is not None else np.nan)
                     if mp3d is not None:
                         row["signs"] = (depth_sign_counts(mine.joints3d, mp3d), depth_sign_counts(auto.joints3d, mp3d))
                 else:
-                    row["failed"] = next(r for r in (auto, same, mine, sure) if isinstance(r, str))
+                    row["failed"] = next(r for r in (auto, same, mine, sure, plain) if isinstance(r, str))
                 if sheets:
                     write_sheet(Path(sheets), person, rgb, with_box, mine, auto)
             rows.append(row)
@@ -321,7 +324,10 @@ def report(rows, import_s, listed=False):
               f"(median {np.nanmedian(a[:, 1]):.1f})")
         print(f"  the same, the detected markers' confidence left out (all 1):       {np.nanmean(a[:, 4]):.1f} deg "
               f"(median {np.nanmedian(a[:, 4]):.1f})")
+        print(f"  the same, the detector's 3D left out (no detector_joints3d):     {np.nanmean(a[:, 5]):.1f} deg "
+              f"(median {np.nanmedian(a[:, 5]):.1f})")
         print(f"  from detected markers vs MediaPipe's own 3D:                      {np.nanmean(a[:, 2]):.1f} deg")
+        print(f"  the same, the detector's 3D left out:                             {np.nanmean(a[:, 6]):.1f} deg")
         print(f"  from labelled markers (auto) vs MediaPipe's own 3D:               {np.nanmean(a[:, 3]):.1f} deg")
     signs = np.array([[*r["signs"][0], *r["signs"][1]] for r in found if "signs" in r]).sum(axis=0)
     if len(a) and signs.size:

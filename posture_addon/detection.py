@@ -248,11 +248,17 @@ def _confidence(figure: dict) -> np.ndarray:
     return np.array([float(confidence.get(n, 1.0)) for n in JOINTS])
 
 
+def _guess_3d(figure: dict) -> np.ndarray:
+    """(14, 3) the detector's own 3D guess of the joints (detector_joints3d), NaN where it has none."""
+    guess = figure.get("detector_joints3d") or {}
+    return np.array([guess.get(n) or (np.nan,) * 3 for n in JOINTS], dtype=np.float64)
+
+
 def apply_figure(scene, figure: dict):
     """The detected figure as the 14 markers: null joints hidden, confidences kept for the flags."""
     _check_size(scene, figure)
     points, confidence = _points(figure), _confidence(figure)
-    sc.write_markers(scene, points, confidence=confidence)
+    sc.write_markers(scene, points, confidence=confidence, guess_3d=_guess_3d(figure))
     k = figure.get("root_direction", "auto")
     scene.posture.root_direction = 'AUTO' if k == "auto" else str(k)
     hidden = [n for n, p in zip(JOINTS, points) if np.isnan(p[0])]
@@ -481,10 +487,11 @@ def apply_shot(scene, figures: dict) -> str:
     # validated: now change the scene
     points = np.array([_points(figures[f]) for f in found])
     confidence = np.array([_confidence(figures[f]) for f in found])
+    guess_3d = np.array([_guess_3d(figures[f]) for f in found])
     plane = sc.image_plane(scene)
     sc.write_markers(scene, points[0], plane)
     shot.key_markers(scene, found, points, plane)
-    detected.key_detected(scene, found, points, confidence, plane, shot.GROUP)
+    detected.key_detected(scene, found, points, confidence, plane, shot.GROUP, guess_3d)
     shot.set_skipped(scene, list(figures), False)
     shot.set_skipped(scene, missing, True)
     scene.posture.root_direction = shot_root_direction([figures[f].get("root_direction", "auto") for f in found])

@@ -20,7 +20,7 @@ from ..core.body import JOINTS
 from ..core.errors import BadInput
 from ..core.figure import parse_figure
 from . import keying
-from .detected import confidence_at
+from .detected import confidence_at, guess_3d_at
 from .scene import (MARKERS, ImagePlane, figure_dict_from_scene, marker_locations_to_pixels, marker_objects,
                     pixels_to_marker_locations, read_markers)
 
@@ -131,11 +131,12 @@ def shot_figures(scene, frames, plane: ImagePlane, segment_lengths=None) -> list
     core.sequence takes it."""
     points = markers_at(scene, frames, plane)
     confidence = confidence_at(scene, frames)
+    guesses = guess_3d_at(scene, frames)
     skip = skipped(scene)
     out = []
-    for frame, p, c in zip(frames, points, confidence):
+    for frame, p, c, g in zip(frames, points, confidence, guesses):
         where = f"frame {frame}"
-        data = figure_dict_from_scene(scene, segment_lengths, plane, p, c)
+        data = figure_dict_from_scene(scene, segment_lengths, plane, p, c, g)
         data["frame"] = int(frame)
         if frame in skip:
             data["skip"] = True

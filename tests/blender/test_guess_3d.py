@@ -36,3 +36,32 @@ def test_the_guess_goes_with_the_markers_until_one_is_moved(reference, posture):
     # markers placed by hand carry no guess
     pa.scene.write_markers(reference.scene, points, confidence=np.ones(14))
     assert "detector_joints3d" not in pa.scene.figure_dict_from_scene(reference.scene)
+
+
+def test_detect_markers_keeps_the_guess_on_a_still_and_on_a_shots_frames(clean, posture, tmp_path, monkeypatch):
+    """The stub's 3D (detect_stub.py): shoulders and hips at x = +-0.2 m, the rest at 0."""
+    import detect_stub as ds
+    from test_detect_shot import FRAMES, expected, movie
+    pa, JOINTS = posture.posture_addon, posture.core.body.JOINTS
+    op = pa.detection
+    stub = ds.Stub(op.core_detect.Landmarks)
+    monkeypatch.setattr(op, "detector_importable", lambda: True)
+    monkeypatch.setattr(op.core_detect, "load_detector", lambda: stub)
+    assert bpy.ops.posture.load_image(filepath=movie(tmp_path, ds.FRAMES, ds.WIDTH, ds.HEIGHT)) == {'FINISHED'}
+    scene = clean.scene
+    shoulder, wrist = JOINTS.index("left_shoulder"), JOINTS.index("right_wrist")
+    assert bpy.ops.posture.detect_markers() == {'FINISHED'}                         # the frame shown
+    sent = pa.scene.figure_dict_from_scene(scene)["detector_joints3d"]
+    assert np.allclose(sent["left_shoulder"], [0.2, 0.0, 0.0]) and np.allclose(sent["neck"], [0.0, 0.0, 0.0])
+    assert bpy.ops.posture.detect_markers(all_frames=True) == {'FINISHED'}          # every frame, keyed
+    plane = pa.scene.image_plane(scene)
+    figures = pa.shot.shot_figures(scene, FRAMES, plane)
+    assert all(np.allclose(f.detector_joints3d[shoulder], [0.2, 0.0, 0.0]) for f in figures)
+    # the artist moves the wrist on frame 4 and keys it: no guess for it there, the detector's elsewhere
+    scene.frame_set(4)
+    pa.scene.set_marker_pixels(pa.scene.marker_objects(scene)["right_wrist"],
+                               expected(posture, 3)[wrist] + (0.0, 4.0), plane)
+    assert bpy.ops.posture.key_markers() == {'FINISHED'}
+    guesses = pa.detected.guess_3d_at(scene, FRAMES)
+    assert guesses[3]["right_wrist"] is None and all(g["right_wrist"] is not None for g in guesses[:3] + guesses[4:])
+    assert np.isnan(pa.shot.shot_figures(scene, [4], plane)[0].detector_joints3d[wrist]).all()

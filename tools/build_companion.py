@@ -24,7 +24,7 @@ import tempfile
 import tomllib
 import zipfile
 
-from build_extension import blender_ext_path
+from build_extension import blender_ext_path, failed_step
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -234,9 +234,7 @@ def main(argv=None) -> int:
         print(f"build_companion: {exc}", file=sys.stderr)
         return 1
     except subprocess.CalledProcessError as exc:
-        print(f"build_companion: {' '.join(map(str, exc.cmd[:3]))} failed with status {exc.returncode}",
-              file=sys.stderr)
-        return 1
+        return failed_step("build_companion", exc)
     return 0
 
 

@@ -58,10 +58,14 @@ def main(argv=None) -> int:
     try:
         print(build(args.output_dir, validate=not args.no_validate))
     except subprocess.CalledProcessError as exc:
-        print(f"build_extension: {' '.join(map(str, exc.cmd[:3]))} failed with status {exc.returncode}",
-              file=sys.stderr)
-        return 1
+        return failed_step("build_extension", exc)
     return 0
+
+
+def failed_step(tool: str, exc: subprocess.CalledProcessError) -> int:
+    """One line for a build step (Blender's builder, pip) that failed; the exit status 1."""
+    print(f"{tool}: {' '.join(map(str, exc.cmd[:3]))} failed with status {exc.returncode}", file=sys.stderr)
+    return 1
 
 
 if __name__ == "__main__":

@@ -39,7 +39,7 @@ from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
-from .body import GIRDLE_JOINTS, JOINT_INDEX as J, SEGMENT_NAMES, SEGMENTS
+from .body import GIRDLE_JOINTS, JOINT_INDEX as J, SEGMENT_CHILD, SEGMENT_NAMES, SEGMENT_PARENT, SEGMENTS
 from .limits import segment_within_limits, stage_within_limits
 MIN_COS_BETA1 = 0.2   # a torso pointing almost at the camera would make s unbounded
 _FINE = np.linspace(0.0, 1.0, 21)
@@ -164,14 +164,18 @@ class _MapTerms:
         return e
 
 
-def _weighed_by_detector(references, weights, detected, opts):
-    """The references' weights times the detector's likelihood of each (the capped pull of
-    _MapTerms.energy on the nine segments' depth shares)."""
-    parents, children = (np.array([J[seg[i]] for seg in SEGMENTS]) for i in (1, 2))
-    share, w = _depth_shares(detected, parents, children)
-    d = references[:, children] - references[:, parents]
-    ref_share = d[..., 2] / np.maximum(np.linalg.norm(d, axis=-1), 1e-12)
-    e = np.minimum((ref_share - share) ** 2 / (2 * opts.detector_spread ** 2), opts.detector_cap) @ w
+def detector_pull(shares, detected, opts):
+    """The detector's capped pull (_MapTerms.energy's term) on the nine segments at depth shares
+    (..., 9) (depth over length): (..., 9) energies. detected as reconstruct_physical's, with the
+    figure's points: (joints (14, 3), confidence (14,), points (14, 2))."""
+    share, w = _depth_shares(detected, SEGMENT_PARENT, SEGMENT_CHILD)
+    return w * np.minimum((shares - share) ** 2 / (2 * opts.detector_spread ** 2), opts.detector_cap)
+
+
+def weighed_by_detector(references, weights, detected, opts):
+    """The references' (K, 14, 3) weights times the detector's likelihood of each (detector_pull)."""
+    d = references[:, SEGMENT_CHILD] - references[:, SEGMENT_PARENT]
+    e = detector_pull(d[..., 2] / np.maximum(np.linalg.norm(d, axis=-1), 1e-12), detected, opts).sum(-1)
     out = weights * np.exp(-(e - e.min()))
     return out / out.sum()
 
@@ -284,7 +288,7 @@ def reconstruct_physical(points: np.ndarray, visible: np.ndarray, lengths: np.nd
     if detected is not None:
         detected = (*detected, points)
         if opts.depth == "map" and opts.detector_reweigh:
-            weights = _weighed_by_detector(references, weights, detected, opts)
+            weights = weighed_by_detector(references, weights, detected, opts)
     d_torso = points[J["neck"]] - points[J["pelvis"]]
     if scale is None:                    # Eq. (3), j = 1
         if opts.beta1 == "references":

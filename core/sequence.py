@@ -24,7 +24,8 @@ Sequence mode solves the shot in three passes over its frames:
    a change of view costing in proportion to the turn);
 3. the depth signs as a best path over the frames (depth_sign_track, Viterbi, per segment): a
    frame's cost of a sign is how badly it fits the frame's references (the re-ranked candidates
-   core.physical weighs, with its spread) and the joint limits; changing sign between two frames
+   core.physical weighs, with its spread), the joint limits, and a detector's 3D guess where the
+   figure has one (core.physical.detector_pull); changing sign between two frames
    costs in proportion to the segment's depth there, so a segment flips where it passes near flat,
    as a real one does, and not where one frame's references disagree, plus a little for any change
    (reconstructed segments look flat far more often than they are). A segment whose sign the
@@ -59,6 +60,7 @@ from .body import (GIRDLE_JOINTS, JOINT_INDEX as J, N_VIEWS, SEGMENT_CHILD, SEGM
 from .errors import BadInput
 from .figure import Figure
 from .limits import segment_within_limits
+from .physical import detector_pull, weighed_by_detector
 from .proportions import GROUP_OF, estimate, standing_height
 from .reconstruct import (Options, Pivot, Result, Solve, _check, _fitted_pivot, _result, _Solved, figure_angles,
                           given_pitch, pitch_evidence, pivotal_posture, reconstruct, retrieve_candidates,
@@ -126,6 +128,7 @@ class _Frame:
     result: Result
     references: np.ndarray      # (K, 14, 3) the postures its depths were weighed with
     weights: np.ndarray         # (K,)
+    detected: tuple | None = None   # a detector's 3D guess as core.physical weighs it, or None
 
 
 def _tables(fig: Figure, library, pool=None, *, top_k: int, options: Options) -> _Pivotal:
@@ -216,9 +219,16 @@ def _solved(first: _Pivotal, library, *, feet_on_floor, options: Options) -> _Fr
     timings = {**first.timings_ms, "reconstruct": (time.perf_counter() - t1) * 1e3}
     result = _finite(_result(fig, library, first.alpha, first.voting, pivot, solve, solved.physical({}), joints,
                              floor, [], timings, options))
-    if isinstance(result, str) or pivot.fit is None:
-        return result if isinstance(result, str) else _Frame(result, pivot.joints[None], np.ones(1))
-    return _Frame(result, pivot.fit.joints, pivot.fit.weights)
+    if isinstance(result, str):
+        return result
+    references, weights = (pivot.joints[None], np.ones(1)) if pivot.fit is None else (pivot.fit.joints,
+                                                                                      pivot.fit.weights)
+    detected = None
+    if options.detector_3d and fig.detector_joints3d is not None and options.physical.depth == "map":
+        detected = (fig.detector_joints3d, fig.confidence, solved.points)
+        if options.physical.detector_reweigh:
+            weights = weighed_by_detector(references, weights, detected, options.physical)
+    return _Frame(result, references, weights, detected)
 
 
 def _sized(first, library, *, feet_on_floor, options: Options):
@@ -422,6 +432,8 @@ def depth_sign_track(frames: list, options: Options, sequence: SequenceOptions) 
         for s, sign in enumerate((1.0, -1.0)):
             fit = np.exp(-(sign * depth[t] - z_ref) ** 2 / (2 * spread[t] ** 2)) * weights[:, None]
             unary[t, :, s] = -np.log(np.maximum(fit.sum(0), 1e-300))
+            if frame.detected is not None:           # the detector's 3D guess, as core.physical weighs it
+                unary[t, :, s] += detector_pull(sign * share[t], frame.detected, options.physical)
     for j, name in enumerate(SEGMENT_NAMES[1:], start=1):
         ok = []
         for sign in (1.0, -1.0):

@@ -394,3 +394,28 @@ def test_a_shot_is_seen_by_one_camera_pitch_from_its_frames_evidence_together():
     assert shot == rounded_pitch(evidence, Options()) and shot * 64 == int(shot * 64)
     assert shot_pitch(firsts, Options(pitch=PitchOptions(given_deg=4.0))).pitch.given_deg == 4.0
     assert shot_pitch(firsts, Options(pitch=None)).pitch is None
+
+
+def test_a_detectors_3d_guess_chooses_the_shots_depth_signs_the_image_leaves_open():
+    """Two postures, one a limb's depth mirror of the other, look alike to an orthographic camera
+    through a shot: the detector's guess on each frame picks the one it saw, through the sign path."""
+    from core.limits import within_limits
+    from core.reconstruct import Options
+    from tests.test_physical import _mirrored
+    name = "left_upper_leg"
+    j = SEGMENT_NAMES.index(name)
+    for first in random_postures(200, seed=5).astype(np.float64):
+        second = _mirrored(first, name)
+        d = first[SEGMENT_CHILD[j]] - first[SEGMENT_PARENT[j]]
+        if abs(d[2]) > 0.6 * np.linalg.norm(d) and within_limits(first) and within_limits(second):
+            break
+    library = PostureLibrary.from_joints(np.stack([first, second]))
+    orthographic = Options(assumed_focal=None, pitch=None)
+    truth = np.array([first @ view_rotation(0.01 * t).T for t in range(8)])
+    figs = shot_figures(truth, noise=2.0)
+    for seen in (first, second):
+        guessed = [replace(f, root_direction=1, detector_joints3d=seen @ view_rotation(0.01 * t).T)
+                   for t, f in enumerate(figs)]
+        out = reconstruct_sequence(guessed, library, options=orthographic)
+        want = int(np.sign(seen[SEGMENT_CHILD[j], 2] - seen[SEGMENT_PARENT[j], 2]))
+        assert [r.depth_signs[name] for r in out] == [want] * len(out)

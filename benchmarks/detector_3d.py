@@ -1,6 +1,7 @@
 """A detector's 3D guess as evidence for the depths (issue 11), in simulation on motion capture.
 
     .venv/bin/python benchmarks/detector_3d.py ../shared/data/mocap [--split DEV] [--every 20] [--seed 0]
+    .venv/bin/python benchmarks/detector_3d.py ../shared/data/mocap --sequence [--split DEV] [--seed 0]
 
 No 3D truth comes with the shared photos, so MediaPipe's own 3D cannot be scored there. Here the
 photo protocol's figures (CONTRACT §7.1: the built-in library, no segment_lengths) are given a
@@ -10,6 +11,11 @@ depths mirrored (their lower limb carried along), or the joints of another postu
 The first guess is as far off as the issue measured MediaPipe's 3D to be on real photos (17
 degrees of mean segment angle error); the others are worse. Prints, per guess, the guess's own
 PA-MPJPE, depth signs and segment angle error, and Posture's without and with it.
+
+--sequence: the sequence protocol instead (CONTRACT §7.2, every clip one shot), sequence mode
+without a guess and with the MediaPipe-like one on every frame, drawn afresh each frame. MediaPipe's
+own errors are not independent from frame to frame as these are (they follow the person), so this
+is what the sign path makes of evidence that is right on average, an upper bound of the real gain.
 """
 
 from __future__ import annotations
@@ -35,6 +41,8 @@ from core.bvh import load_clip  # noqa: E402
 from core.figure import Figure  # noqa: E402
 from core.metrics import depth_sign_counts, pa_mpjpe_mm, segment_angle_error_deg  # noqa: E402
 from core.reconstruct import reconstruct  # noqa: E402
+from core import sequence_protocol  # noqa: E402
+from core.sequence import SequenceOptions  # noqa: E402
 
 # name: (noise across the image, noise in depth, share of limb segments mirrored in depth), or None:
 # another posture (a frame of another clip seen from the same side)
@@ -68,9 +76,12 @@ def main(argv=None):
     parser.add_argument("--split", default="DEV", help="whose test clips (default DEV: choose on it)")
     parser.add_argument("--every", type=int, default=20, help="every N-th frame (default 20)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--sequence", action="store_true", help="the sequence protocol (see above)")
     args = parser.parse_args(argv)
     library = load_builtin_library()
     clips = [load_clip(p) for p in split(args.split, args.mocap)[1]]
+    if args.sequence:
+        return shots(library, clips, args)
     views, noise_rng = np.random.default_rng(args.seed), np.random.default_rng(args.seed + 1)
     rows = {"without": []}
     for n, clip in enumerate(clips, start=1):
@@ -99,6 +110,28 @@ def main(argv=None):
     for name in GUESSES:
         line(f"the guess {name}", rows[("guess", name)])
         line(f"Posture with it", rows[("with", name)])
+
+
+def shots(library, clips, args):
+    rng = np.random.default_rng(args.seed + 1)
+    noise = GUESSES["like MediaPipe's (17 deg)"]
+    scores = []
+    for n, clip in enumerate(clips, start=1):
+        shot = sequence_protocol.make_shot(clip, args.seed)
+        guessed = [replace(fig, detector_joints3d=guess(truth, np.linalg.norm(truth[J["neck"]] - truth[J["pelvis"]]),
+                                                        noise, rng, clips, None))
+                   for fig, truth in zip(shot.figures, shot.truth)]
+        scores.append(sequence_protocol.score_shot(shot, library, SequenceOptions(), mode="sequence mode"))
+        scores.append(sequence_protocol.score_shot(replace(shot, figures=guessed), library, SequenceOptions(),
+                                                   mode="with the guess like MediaPipe's (17 deg)"))
+        print(f"\r{n}/{len(clips)} clips", end="", file=sys.stderr, flush=True)
+    print(file=sys.stderr)
+    print(f"{args.split}, the sequence protocol, seed {args.seed}, {len(clips)} clips\n")
+    print("| | PA-MPJPE | depth signs | accel error | flips/s |\n|---|---|---|---|---|")
+    for mode, d in sequence_protocol.summarise(scores).items():
+        o = d["overall"]
+        print(f"| {mode} | {o['pa_mpjpe_mm']:.1f} mm | {o['depth_sign_accuracy']:.1%} | {o['accel_error_mm']:.2f} "
+              f"(truth {o['truth_accel_mm']:.1f}) | {o['flips_per_s']:.2f} |")
 
 
 if __name__ == "__main__":

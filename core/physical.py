@@ -131,7 +131,7 @@ class _MapTerms:
     @classmethod
     def of(cls, segments, d2, lengths, s, references, weights, opts, detected=None):
         """segments: [(name, parent, child)]; d2 (R, 2) image vectors in pixels; lengths (R,);
-        detected: None, or a detector's 3D joints (14, 3) and each joint's weight (14,)."""
+        detected: None, or a detector's 3D guess as detector_pull takes it."""
         parents, children = (np.array([seg[i] for seg in segments]) for i in (1, 2))
         norm = np.hypot(d2[:, 0], d2[:, 1])
         sigma_p = np.hypot(opts.length_noise_px / s, opts.length_noise_rel * lengths)[:, None]
@@ -199,8 +199,8 @@ def _depth_shares(detected, parents, children):
 
 def _detected_depths(detected, parents, children, lengths, opts):
     """The detector's depth of each row's segment at the row's length, l_j d_z / |d| of its 3D
-    vector d (only its direction is used: the detector's lengths and scale are its own), and the
-    weight of its pull, the lower confidence of the two joints."""
+    vector d (only its direction is used: the detector's lengths and scale are its own), the weight
+    of its pull (_depth_shares) and its 2 sigma_d^2."""
     if detected is None:
         return None
     share, w = _depth_shares(detected, parents, children)

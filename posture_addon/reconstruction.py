@@ -204,6 +204,9 @@ def run_again(context, where: str, flip=None, candidate=None):
     return result
 
 
+TRANSFORM = ("location", "rotation_euler", "rotation_quaternion", "rotation_axis_angle", "scale")
+
+
 def stand_upright(context, where: str):
     """Tilt the reference camera to the last solve's pitch (about its own place: the photo and the
     markers, its children, go with it) and pose the rig again before it, upright on the world's
@@ -215,9 +218,17 @@ def stand_upright(context, where: str):
         raise BadInput(where, f"the reference camera {camera.name!r} has keyed rotations: tilt it by "
                               f"{solve.pitch_deg:+.1f} degrees on its keys")
     rotation = pitched_camera(image_plane(scene).rotation(), solve.pitch_deg)
-    placed = camera.matrix_world.copy()
+    kept = {p: tuple(getattr(camera, p)) for p in TRANSFORM} | {"pitch_source": scene.posture.pitch_source}
+    placed = camera.matrix_world
     camera.matrix_world = Matrix.LocRotScale(placed.translation, Matrix(rotation.tolist()).to_quaternion(),
                                              placed.to_scale())
     context.view_layer.update()
     scene.posture.pitch_source = 'CAMERA'
-    return run_again(context, where)
+    try:
+        return run_again(context, where)
+    except BadInput:                 # nothing posed: the camera as it was, exactly
+        for p in TRANSFORM:
+            setattr(camera, p, kept[p])
+        scene.posture.pitch_source = kept["pitch_source"]
+        context.view_layer.update()
+        raise

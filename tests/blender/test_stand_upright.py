@@ -97,6 +97,13 @@ def test_a_level_reference_camera_means_a_level_photo_and_keyed_rotations_are_re
     ctx.scene.posture.pitch_source = 'ESTIMATE'
     assert bpy.ops.posture.reconstruct() == {'FINISHED'}
     camera = ctx.scene.posture.camera
+    # a solve that cannot be posed again (the library changed since): the camera stays as it was
+    h.load_package().posture_addon.library.set_library(h.library_of(library.joints[:50].astype(float)), "other")
+    before = h.scene_state(ctx)
+    with pytest.raises(RuntimeError, match="library changed"):
+        bpy.ops.posture.stand_upright()
+    assert h.scene_state(ctx) == before and ctx.scene.posture.pitch_source == 'ESTIMATE'
+    h.load_package().posture_addon.library.set_library(library, "test")
     camera.keyframe_insert("rotation_euler", frame=1)
     before = h.scene_state(ctx)
     with pytest.raises(RuntimeError, match="keyed rotations"):

@@ -72,6 +72,9 @@ class PhysicalResult:
     scale: float                # s, pixels per unit
     depth_signs: dict           # segment -> +1 (child nearer the camera), -1, or 0 (flat)
     flat: list                  # segments laid flat because Eq. (4)'s argument exceeded 1
+    weights: np.ndarray | None = None   # the references' weights the depths were weighed with
+    detected: tuple | None = None       # a detector's guess as the MAP depths heard it (joints,
+                                        # confidence, points: detector_pull's), or None
 
 
 def _sign(z) -> int:
@@ -285,10 +288,9 @@ def reconstruct_physical(points: np.ndarray, visible: np.ndarray, lengths: np.nd
     signs, flat = {}, []
     if references is None:
         references, weights = pivotal[None], np.ones(1)
-    if detected is not None:
-        detected = (*detected, points)
-        if opts.depth == "map" and opts.detector_reweigh:
-            weights = weighed_by_detector(references, weights, detected, opts)
+    detected = (*detected, points) if detected is not None and opts.depth == "map" else None
+    if detected is not None and opts.detector_reweigh:
+        weights = weighed_by_detector(references, weights, detected, opts)
     d_torso = points[J["neck"]] - points[J["pelvis"]]
     if scale is None:                    # Eq. (3), j = 1
         if opts.beta1 == "references":
@@ -375,4 +377,4 @@ def reconstruct_physical(points: np.ndarray, visible: np.ndarray, lengths: np.nd
             vecs = [paper_depth(j, d) for j, d in zip(shown, d2)]
         for j, vec in zip(shown, vecs):
             place(j, vec)
-    return PhysicalResult(out, s, {n: signs[n] for n in SEGMENT_NAMES}, flat)
+    return PhysicalResult(out, s, {n: signs[n] for n in SEGMENT_NAMES}, flat, weights, detected)

@@ -60,7 +60,7 @@ from .body import (GIRDLE_JOINTS, JOINT_INDEX as J, N_VIEWS, SEGMENT_CHILD, SEGM
 from .errors import BadInput
 from .figure import Figure
 from .limits import segment_within_limits
-from .physical import detector_pull, weighed_by_detector
+from .physical import detector_pull
 from .proportions import GROUP_OF, estimate, standing_height
 from .reconstruct import (Options, Pivot, Result, Solve, _check, _fitted_pivot, _result, _Solved, figure_angles,
                           given_pitch, pitch_evidence, pivotal_posture, reconstruct, retrieve_candidates,
@@ -127,8 +127,8 @@ class _Frame:
     """A frame solved in sequence mode, with what the sign track reuses of its solve."""
     result: Result
     references: np.ndarray      # (K, 14, 3) the postures its depths were weighed with
-    weights: np.ndarray         # (K,)
-    detected: tuple | None = None   # a detector's 3D guess as core.physical weighs it, or None
+    weights: np.ndarray         # (K,) ... as core.physical weighed them (a detector's guess heard)
+    detected: tuple | None = None   # a detector's 3D guess as core.physical heard it, or None
 
 
 def _tables(fig: Figure, library, pool=None, *, top_k: int, options: Options) -> _Pivotal:
@@ -217,18 +217,12 @@ def _solved(first: _Pivotal, library, *, feet_on_floor, options: Options) -> _Fr
                      options, first.pitch_deg)
     joints, floor = solved.final({})
     timings = {**first.timings_ms, "reconstruct": (time.perf_counter() - t1) * 1e3}
-    result = _finite(_result(fig, library, first.alpha, first.voting, pivot, solve, solved.physical({}), joints,
+    phys = solved.physical({})
+    result = _finite(_result(fig, library, first.alpha, first.voting, pivot, solve, phys, joints,
                              floor, [], timings, options))
     if isinstance(result, str):
         return result
-    references, weights = (pivot.joints[None], np.ones(1)) if pivot.fit is None else (pivot.fit.joints,
-                                                                                      pivot.fit.weights)
-    detected = None
-    if options.detector_3d and fig.detector_joints3d is not None and options.physical.depth == "map":
-        detected = (fig.detector_joints3d, fig.confidence, solved.points)
-        if options.physical.detector_reweigh:
-            weights = weighed_by_detector(references, weights, detected, options.physical)
-    return _Frame(result, references, weights, detected)
+    return _Frame(result, pivot.joints[None] if pivot.fit is None else pivot.fit.joints, phys.weights, phys.detected)
 
 
 def _sized(first, library, *, feet_on_floor, options: Options):

@@ -22,7 +22,7 @@ import numpy as np
 
 from .body import JOINT_INDEX, JOINTS, N_VIEWS
 from .errors import BadInput, shown_path
-from .figure import FORMAT, IMAGE_MARGIN
+from .figure import FORMAT, near_image
 from .io import write_atomic
 
 DETECTOR = "mediapipe==0.10.21"
@@ -329,11 +329,11 @@ def figure_dict(found: Landmarks, width: int, height: int, image_path, frame: in
             points[JOINT_INDEX[name]] = (u, v)
             confidence[JOINT_INDEX[name]] = found.visibility[i]
     for name, pair in MIDPOINTS.items():
-        ends = found.points[[LANDMARK[n] for n in pair]]
-        mid = ends.mean(axis=0)
-        if np.all(np.isfinite(ends)) and within_margin(mid, width, height):
+        ends = [LANDMARK[n] for n in pair]
+        mid = found.points[ends].mean(axis=0)
+        if np.all(np.isfinite(found.points[ends])) and near_image(mid, width, height):
             points[JOINT_INDEX[name]] = mid
-            confidence[JOINT_INDEX[name]] = found.visibility[[LANDMARK[n] for n in pair]].min()
+            confidence[JOINT_INDEX[name]] = found.visibility[ends].min()
     out = {"format": FORMAT,
            "image": {"width": int(width), "height": int(height), "path": str(Path(image_path).absolute())},
            "root_direction": root_direction(found.world),
@@ -346,12 +346,6 @@ def figure_dict(found: Landmarks, width: int, height: int, image_path, frame: in
     if frame is not None:
         out["frame"] = int(frame)
     return out
-
-
-def within_margin(point, width: int, height: int) -> bool:
-    """A point core accepts on a width x height image (core.figure.IMAGE_MARGIN image sizes around it)."""
-    size = np.array([width, height], dtype=np.float64)
-    return bool(np.all(point >= -IMAGE_MARGIN * size) and np.all(point <= (1 + IMAGE_MARGIN) * size))
 
 
 def camera_frame_joints(world) -> np.ndarray | None:

@@ -188,13 +188,16 @@ def _point(value, where, name):
     return (_number(value[0], where, name), _number(value[1], where, name))
 
 
+def near_image(point, width, height) -> bool:
+    """A pixel position on (or near) a width x height photo: inside it grown by IMAGE_MARGIN sizes."""
+    size = np.array([width, height], dtype=np.float64)
+    return bool(np.all((np.asarray(point) >= -IMAGE_MARGIN * size) & (np.asarray(point) <= (1 + IMAGE_MARGIN) * size)))
+
+
 def _within(point, where, what, fig: "Figure") -> None:
-    """A pixel position on (or near) the photo: inside the image grown by IMAGE_MARGIN sizes, else
-    within MAX_PIXELS of the origin."""
+    """A pixel position on (or near) the photo (near_image), else within MAX_PIXELS of the origin."""
     if fig.width and fig.height:
-        lo = -IMAGE_MARGIN * np.array([fig.width, fig.height])
-        hi = (1 + IMAGE_MARGIN) * np.array([fig.width, fig.height])
-        if np.all((point >= lo) & (point <= hi)):
+        if near_image(point, fig.width, fig.height):
             return
         raise BadInput(where, f"{what} at ({point[0]:g}, {point[1]:g}) lies far outside the "
                               f"{fig.width:g} x {fig.height:g} image")

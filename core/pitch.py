@@ -66,6 +66,13 @@ def most_probable(energy: np.ndarray, opts: PitchOptions = PitchOptions()) -> fl
     return float(np.radians(best))
 
 
+def in_steps_deg(pitch_deg: float) -> float:
+    """A pitch in steps of 1/64 degree, far below what an image tells: exact in a float32 (Blender's
+    FloatProperty keeps a solve's pitch), so solving again, or a camera tilted to it, sees the very
+    same pitch."""
+    return float(np.round(pitch_deg * 64.0) / 64.0)
+
+
 def grid_deg(opts: PitchOptions) -> np.ndarray:
     return np.arange(opts.lowest_deg, opts.highest_deg + 0.5 * opts.step_deg, opts.step_deg)
 

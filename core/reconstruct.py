@@ -229,10 +229,9 @@ def pitch_evidence(fig: Figure, plane, pivot: Pivot, options: Options):
 
 
 def rounded_pitch(evidence, options: Options) -> float:
-    """The most probable pitch in degrees given the evidence (core.pitch.most_probable), in steps of
-    1/64 degree, far below what an image tells: exact in a float32 (Blender's FloatProperty keeps
-    the solve), so solving again sees the very same pitch."""
-    return float(np.round(np.degrees(camera_tilt.most_probable(evidence, options.pitch)) * 64.0) / 64.0)
+    """The most probable pitch in degrees given the evidence (core.pitch.most_probable), in
+    core.pitch.in_steps_deg's steps."""
+    return camera_tilt.in_steps_deg(np.degrees(camera_tilt.most_probable(evidence, options.pitch)))
 
 
 def camera_pitch(fig: Figure, plane, pivot: Pivot, options: Options) -> float:

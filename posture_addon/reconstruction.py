@@ -213,11 +213,12 @@ def stand_upright(context, where: str):
     floor; from then on the camera's tilt is the pitch (Scene.posture.pitch_source 'CAMERA')."""
     solve, ob = stored_solve(context, where)
     scene = context.scene
-    camera = image_plane(scene).camera
+    plane = image_plane(scene)
+    camera = plane.camera
     if any(c.data_path.startswith("rotation") for c in keying.fcurves_of(camera) or ()):
         raise BadInput(where, f"the reference camera {camera.name!r} has keyed rotations: tilt it by "
                               f"{solve.pitch_deg:+.1f} degrees on its keys")
-    rotation = pitched_camera(image_plane(scene).rotation(), solve.pitch_deg)
+    rotation = pitched_camera(plane.rotation(), solve.pitch_deg)
     kept = {p: tuple(getattr(camera, p)) for p in TRANSFORM} | {"pitch_source": scene.posture.pitch_source}
     placed = camera.matrix_world
     camera.matrix_world = Matrix.LocRotScale(placed.translation, Matrix(rotation.tolist()).to_quaternion(),

@@ -48,6 +48,7 @@ from mathutils import Matrix, Vector
 from ..core.body import JOINTS, MIRROR_JOINT, SEGMENT_NAMES
 from ..core.errors import BadInput
 from ..core.figure import FORMAT, parse_figure
+from ..core.pitch import in_steps_deg
 from ..core.retarget import ZUP_TO_YUP, camera_pitch_deg, level_camera, object_matrix, object_rotation
 
 COLLECTION_NAME = "Posture"
@@ -124,10 +125,9 @@ class ImagePlane:
         return level_camera(self.rotation())
 
     def pitch_deg(self) -> float:
-        """How far the camera looks down, as core's given camera.pitch_deg, in core's 1/64-degree
-        steps (core.reconstruct.rounded_pitch): exact in a float32 property, and a camera tilted to an
-        estimate reads it back as it was."""
-        return float(np.round(camera_pitch_deg(self.rotation()) * 64.0) / 64.0)
+        """How far the camera looks down, as core's given camera.pitch_deg, in core's steps
+        (core.pitch.in_steps_deg): a camera tilted to an estimate reads it back as it was."""
+        return in_steps_deg(camera_pitch_deg(self.rotation()))
 
     def to_level(self) -> np.ndarray:
         """3x3 taking core's camera-frame vectors to the level camera's frame (core.pitch.levelled)."""

@@ -43,6 +43,7 @@ from bpy.props import StringProperty
 from ..core import detect as core_detect
 from ..core.body import JOINTS
 from ..core.errors import BadInput
+from ..core.figure import parse_confidence, parse_detector_joints3d
 from . import detected, shot
 from . import scene as sc
 from .draw import FLAG_BELOW
@@ -244,14 +245,13 @@ def _points(figure: dict) -> np.ndarray:
 
 
 def _confidence(figure: dict) -> np.ndarray:
-    confidence = figure.get("confidence") or {}
-    return np.array([float(confidence.get(n, 1.0)) for n in JOINTS])
+    return parse_confidence(figure.get("confidence"), WHERE)
 
 
 def _guess_3d(figure: dict) -> np.ndarray:
     """(14, 3) the detector's own 3D guess of the joints (detector_joints3d), NaN where it has none."""
-    guess = figure.get("detector_joints3d") or {}
-    return np.array([guess.get(n) or (np.nan,) * 3 for n in JOINTS], dtype=np.float64)
+    guess = parse_detector_joints3d(figure.get("detector_joints3d"), WHERE)
+    return np.full((len(JOINTS), 3), np.nan) if guess is None else guess
 
 
 def apply_figure(scene, figure: dict):

@@ -32,7 +32,7 @@ from .errors import BadInput
 from .figure import Figure
 from .physical import PhysicalOptions, PhysicalResult, reconstruct_physical
 from .proportions import ProportionsOptions, estimate, starting_lengths
-from .rerank import Fit, RerankOptions, lead, refit_scale, rerank, seen_vectors
+from .rerank import Fit, RerankOptions, lead, refit_scale, rerank, seen_vectors, spread_factor
 from .retrieval import RetrievalOptions, retrieve, scores, shortlist
 
 RESULT_FORMAT = "posture-result/1"
@@ -175,7 +175,7 @@ def _fitted_references(fig: Figure, library, plane, k: int, candidates, proporti
         # same proportions to the last digits
         scale = refit_scale(fit, plane, fig.visible, rr.fit_on, fig.confidence)
         lengths = estimate(plane, fig.visible, lengths, known, scale, fit.joints, fit.weights,
-                           fig.person_height is not None, options.proportions, fig.confidence)
+                           fig.person_height is not None, proportions_options(fit, options), fig.confidence)
         fit = rerank(library, fit.postures, plane, fig.visible, k, lengths, girdle_scale,
                      replace(rr, keep=len(fit.postures)), fig.confidence, pitch)
     return fit, lengths, girdle_scale
@@ -270,6 +270,30 @@ def undo_perspective(fig: Figure, plane, pivot: Pivot, feet: bool, options: Opti
     return points, scale, solved
 
 
+def physical_options(fig: Figure, fit, options: Options):
+    """options.physical with the references' depth spread as wide as their fit warrants
+    (core.rerank.spread_factor) where the person's lengths are estimated. Where the figure gives all
+    nine, the image lengths pin each segment's lean (Eq. 5) and the references' spread only decides
+    the near-flat ones, which the narrow spread does better (on DEV, lengths given: 75.4 mm narrow,
+    76.3 widened). A detector's 3D guess, where heard, keeps it narrow too: its capped pull was
+    weighed against the narrow references (BENCHMARKS §12), and widened they let a guess three
+    times as wrong as MediaPipe's cost 11 mm on DEV instead of gaining 2."""
+    heard = options.detector_3d and fig.detector_joints3d is not None
+    if options.rerank is None or fit is None or heard or all(n in fig.segment_lengths for n in SEGMENT_NAMES):
+        return options.physical
+    return replace(options.physical,
+                   reference_spread=options.physical.reference_spread * spread_factor(fit, options.rerank))
+
+
+def proportions_options(fit, options: Options):
+    """options.proportions with the references' spread of leans widened by their misfit, as
+    physical_options'."""
+    if options.rerank is None or fit is None or options.proportions is None:
+        return options.proportions
+    return replace(options.proportions,
+                   reference_spread=options.proportions.reference_spread * spread_factor(fit, options.rerank))
+
+
 def physical_constraint(fig: Figure, points, scale, pivot: Pivot, depth_signs: dict,
                         options: Options) -> PhysicalResult:
     """The physical constraint (Sec. 3.2.1): each segment's depth from its image length, its sign by
@@ -277,8 +301,8 @@ def physical_constraint(fig: Figure, points, scale, pivot: Pivot, depth_signs: d
     has one; depth_signs forces signs."""
     detected = (fig.detector_joints3d, fig.confidence) \
         if options.detector_3d and fig.detector_joints3d is not None else None
-    return reconstruct_physical(points, fig.visible, pivot.lengths, pivot.joints,
-                                replace(options.physical, depth_signs=dict(depth_signs)), scale=scale,
+    physical = replace(physical_options(fig, pivot.fit, options), depth_signs=dict(depth_signs))
+    return reconstruct_physical(points, fig.visible, pivot.lengths, pivot.joints, physical, scale=scale,
                                 references=pivot.references, weights=pivot.weights, detected=detected)
 
 

@@ -13,6 +13,10 @@ segments rather than from the torso alone.
 
 A figure's joint confidence (CONTRACT §3) weighs each compared vector in the least
 squares by the confidence of its less sure end (fit_on="segments", the default).
+
+How well the best candidate fits also says how far to trust the kept ones: where the library
+has nothing like the figure, the references' depths are spread wider (spread_factor) when the
+person's lengths and depths are weighed against them (core.proportions, core.physical).
 """
 
 from __future__ import annotations
@@ -34,6 +38,9 @@ class RerankOptions:
     temperature: float = 0.5      # weight = exp(-(r - r_best) / (temperature * r_best))
     fit_on: str = "segments"      # compare "segments" (each counts once) or "joints" (shift free)
     scale: str = "fit"            # s from the fits' scales ("fit") or from the torso's beta_1 ("torso")
+    spread_growth: float = 1.0    # the references' depth spread widens as (r / good_residual)^this (0: never)
+    good_residual: float = 0.02   # ... past this best relative residual r
+    spread_cap: float = 5.0       # ... to at most this many times its width
 
 
 @dataclass
@@ -45,6 +52,17 @@ class Fit:
     joints: np.ndarray            # (K, 14, 3) the candidates in the camera frame, figure's lengths
     weights: np.ndarray           # (K,) sum to 1
     near: np.ndarray | None = None  # the library numbers best on the turn grid (8 x keep), best first
+
+
+def spread_factor(fit: Fit | None, opts: RerankOptions) -> float:
+    """How many times wider the references' depth spread is for this figure (core.physical's and
+    core.proportions' reference_spread): 1 where the best fit's relative residual r is good, else
+    (r / good_residual)^spread_growth, capped. A figure the library fits badly has references that
+    tell its depths less well (on DEV the error doubles from the best quarter of fits to the worst)."""
+    if fit is None or not opts.spread_growth or not len(fit.residual):
+        return 1.0
+    ratio = max(float(fit.residual[0]) / opts.good_residual, 1.0)
+    return float(min(ratio ** opts.spread_growth, opts.spread_cap))
 
 
 def _weights(residual, temperature):

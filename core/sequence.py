@@ -63,8 +63,8 @@ from .limits import segment_within_limits
 from .physical import detector_pull
 from .proportions import GROUP_OF, estimate, standing_height
 from .reconstruct import (Options, Pivot, Result, Solve, _check, _fitted_pivot, _result, _Solved, figure_angles,
-                          given_pitch, pitch_evidence, pivotal_posture, reconstruct, retrieve_candidates,
-                          rounded_pitch, seen_with_confidence, segment_lengths_for)
+                          given_pitch, pitch_evidence, pivotal_posture, proportions_options, reconstruct,
+                          retrieve_candidates, rounded_pitch, seen_with_confidence, segment_lengths_for)
 from .rerank import refit_scale, rerank_figures
 from .retrieval import retrieve
 from .skeleton import Skeleton, smooth
@@ -176,7 +176,8 @@ def _pivots(firsts: list, library, *, top_k: int, options: Options) -> list:
                 plane, fig = first.plane, first.fig
                 scale = refit_scale(fit, plane, fig.visible, rr.fit_on, fig.confidence)
                 rows[n][1] = estimate(plane, fig.visible, lengths, known, scale, fit.joints, fit.weights,
-                                      fig.person_height is not None, options.proportions, fig.confidence)
+                                      fig.person_height is not None, proportions_options(fit, options),
+                                      fig.confidence)
             refits = _rerank_rows(library, [rows[n] for n in again], [fits[n].postures for n in again],
                                   [replace(rr, keep=len(fits[n].postures)) for n in again])
             for n, fit in zip(again, refits):
@@ -418,7 +419,7 @@ def depth_sign_track(frames: list, options: Options, sequence: SequenceOptions) 
     length = np.linalg.norm(vec, axis=-1)
     depth = np.abs(vec[..., 2])
     share = depth / np.where(length > 0, length, 1.0)
-    spread = options.physical.reference_spread * length                           # as core.physical's
+    spread = options.physical.reference_spread * length     # as core.physical's (a shot's lengths are given)
     unary = np.zeros((len(results), len(SEGMENT_NAMES), 2))                       # signs (+1, -1)
     for t, frame in enumerate(frames):
         refs, weights = frame.references, frame.weights

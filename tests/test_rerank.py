@@ -79,3 +79,20 @@ def test_figures_reranked_together_are_fitted_as_each_alone():
         alone = rerank(LIBRARY, *figure[:6], RerankOptions(keep=8), figure[6])
         for field in ("postures", "theta", "scale", "residual", "joints", "weights"):
             np.testing.assert_array_equal(getattr(fit, field), getattr(alone, field))
+
+
+def test_the_references_spread_widens_with_their_misfit_only():
+    """spread_factor: 1 up to a good fit, then (r / good)^growth, capped; off at growth 0."""
+    from core.rerank import Fit, spread_factor
+
+    def fit(r):
+        return Fit(np.arange(2), np.zeros(2), np.ones(2), np.array([r, r * 2]), np.zeros((2, 14, 3)),
+                   np.array([0.5, 0.5]))
+
+    opts = RerankOptions(spread_growth=1.0, good_residual=0.02, spread_cap=5.0)
+    assert spread_factor(fit(0.0), opts) == spread_factor(fit(0.02), opts) == 1.0
+    assert math.isclose(spread_factor(fit(0.05), opts), 2.5)
+    assert spread_factor(fit(0.5), opts) == 5.0
+    assert math.isclose(spread_factor(fit(0.08), RerankOptions(spread_growth=0.5, good_residual=0.02)), 2.0)
+    assert spread_factor(fit(0.5), RerankOptions(spread_growth=0.0)) == 1.0
+    assert spread_factor(None, opts) == 1.0

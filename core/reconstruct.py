@@ -270,24 +270,12 @@ def undo_perspective(fig: Figure, plane, pivot: Pivot, feet: bool, options: Opti
     return points, scale, solved
 
 
-def physical_options(fig: Figure, fit, options: Options):
-    """options.physical with the references' depth spread as wide as their fit warrants
-    (core.rerank.spread_factor) where the person's lengths are estimated. Where the figure gives all
-    nine, the image lengths pin each segment's lean (Eq. 5) and the references' spread only decides
-    the near-flat ones, which the narrow spread does better (on DEV, lengths given: 75.4 mm narrow,
-    76.3 widened). A detector's 3D guess, where heard, keeps it narrow too: its capped pull was
-    weighed against the narrow references (BENCHMARKS §12), and widened they let a guess three
-    times as wrong as MediaPipe's cost 11 mm on DEV instead of gaining 2."""
-    heard = options.detector_3d and fig.detector_joints3d is not None
-    if options.rerank is None or fit is None or heard or all(n in fig.segment_lengths for n in SEGMENT_NAMES):
-        return options.physical
-    return replace(options.physical,
-                   reference_spread=options.physical.reference_spread * spread_factor(fit, options.rerank))
-
-
 def proportions_options(fit, options: Options):
-    """options.proportions with the references' spread of leans widened by their misfit, as
-    physical_options'."""
+    """options.proportions with the references' spread of leans as wide as their fit warrants
+    (core.rerank.spread_factor): a figure the library fits badly has references whose leans tell
+    its lengths less well. Only the lengths': widened in the MAP depths too (core.physical), DEV
+    gained 1.2 mm more at 2 px of marker noise but lost it at 25 px (a detector's), and a detector's
+    3D guess, weighed against the narrow references, then outvoted them (BENCHMARKS §0)."""
     if options.rerank is None or fit is None or options.proportions is None:
         return options.proportions
     return replace(options.proportions,
@@ -301,8 +289,8 @@ def physical_constraint(fig: Figure, points, scale, pivot: Pivot, depth_signs: d
     has one; depth_signs forces signs."""
     detected = (fig.detector_joints3d, fig.confidence) \
         if options.detector_3d and fig.detector_joints3d is not None else None
-    physical = replace(physical_options(fig, pivot.fit, options), depth_signs=dict(depth_signs))
-    return reconstruct_physical(points, fig.visible, pivot.lengths, pivot.joints, physical, scale=scale,
+    return reconstruct_physical(points, fig.visible, pivot.lengths, pivot.joints,
+                                replace(options.physical, depth_signs=dict(depth_signs)), scale=scale,
                                 references=pivot.references, weights=pivot.weights, detected=detected)
 
 

@@ -15,8 +15,8 @@ A figure's joint confidence (CONTRACT §3) weighs each compared vector in the le
 squares by the confidence of its less sure end (fit_on="segments", the default).
 
 How well the best candidate fits also says how far to trust the kept ones: where the library
-has nothing like the figure, the references' depths are spread wider (spread_factor) when the
-person's lengths and depths are weighed against them (core.proportions, core.physical).
+has nothing like the figure, the references' leans are spread wider (spread_factor) when the
+person's lengths are weighed against them (core.proportions).
 """
 
 from __future__ import annotations
@@ -55,8 +55,8 @@ class Fit:
 
 
 def spread_factor(fit: Fit | None, opts: RerankOptions) -> float:
-    """How many times wider the references' depth spread is for this figure (core.physical's and
-    core.proportions' reference_spread): 1 where the best fit's relative residual r is good, else
+    """How many times wider the references' spread of leans is for this figure (core.proportions'
+    reference_spread): 1 where the best fit's relative residual r is good, else
     (r / good_residual)^spread_growth, capped. A figure the library fits badly has references that
     tell its depths less well (on DEV the error doubles from the best quarter of fits to the worst)."""
     if fit is None or not opts.spread_growth or not len(fit.residual):

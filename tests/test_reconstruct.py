@@ -219,31 +219,25 @@ def test_flips_hold_on_labelled_photos():
     assert flips >= 5 * len(figures[::2])
 
 
-def test_a_badly_fitting_library_widens_the_spread_only_where_lengths_are_estimated():
-    """The references' spread (core.rerank.spread_factor) widens the lengths' and the depths'
-    reference_spread for a figure without lengths, and leaves a figure with all nine lengths exactly
-    as a narrow spread solves it."""
+def test_a_badly_fitting_library_widens_the_lengths_spread_and_nothing_else():
+    """The references' spread (core.rerank.spread_factor) widens the lengths' reference_spread by
+    the best fit's misfit, not below a good fit; a figure with all nine lengths, whose lengths are not
+    estimated, is solved exactly as with the narrow spread."""
     from dataclasses import replace
 
-    from core.reconstruct import physical_options, proportions_options
+    from core.reconstruct import proportions_options
     from core.rerank import RerankOptions
 
     fig = _figure(5)
     narrow = replace(Options(), rerank=replace(Options().rerank, spread_growth=0.0))
-    given = reconstruct(fig, LIBRARY)
-    assert np.array_equal(given.joints3d, reconstruct(fig, LIBRARY, options=narrow).joints3d)
+    assert np.array_equal(reconstruct(fig, LIBRARY).joints3d, reconstruct(fig, LIBRARY, options=narrow).joints3d)
+    stranger = replace(fig, segment_lengths={})
+    assert not np.array_equal(reconstruct(stranger, LIBRARY).joints3d,
+                              reconstruct(stranger, LIBRARY, options=narrow).joints3d)
     fit = rerank(LIBRARY, np.arange(len(LIBRARY)), fig.points, fig.visible, fig.root_direction,
                  np.array([LENGTHS[n] for n in SEGMENT_NAMES]), 1.0, RerankOptions(keep=4))
-    bad = replace(fit, residual=np.full(4, 0.1))
-    assert physical_options(fig, bad, Options()) == Options().physical
-    stranger = replace(fig, segment_lengths={})
-    assert math.isclose(physical_options(stranger, bad, Options()).reference_spread,
-                        Options().physical.reference_spread * 5.0)
+    bad, good = replace(fit, residual=np.full(4, 0.1)), replace(fit, residual=np.zeros(4))
     assert math.isclose(proportions_options(bad, Options()).reference_spread,
                         Options().proportions.reference_spread * 5.0)
-    good = replace(fit, residual=np.zeros(4))
-    assert physical_options(stranger, good, Options()) == Options().physical
-    guessed = replace(stranger, detector_joints3d=np.zeros((14, 3)))
-    assert physical_options(guessed, bad, Options()) == Options().physical
-    assert physical_options(guessed, bad, replace(Options(), detector_3d=False)).reference_spread > \
-        Options().physical.reference_spread
+    assert proportions_options(good, Options()) == Options().proportions
+    assert proportions_options(bad, narrow) == Options().proportions

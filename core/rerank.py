@@ -38,7 +38,8 @@ class RerankOptions:
     temperature: float = 0.5      # weight = exp(-(r - r_best) / (temperature * r_best))
     fit_on: str = "segments"      # compare "segments" (each counts once) or "joints" (shift free)
     scale: str = "fit"            # s from the fits' scales ("fit") or from the torso's beta_1 ("torso")
-    spread_growth: float = 1.0    # the references' depth spread widens as (r / good_residual)^this (0: never)
+    spread_growth: float = 1.0    # the references' spread of leans, for the person's lengths, widens as
+                                  # (r / good_residual)^this (0: never)
     good_residual: float = 0.02   # ... past this best relative residual r
     spread_cap: float = 5.0       # ... to at most this many times its width
 
@@ -58,7 +59,7 @@ def spread_factor(fit: Fit | None, opts: RerankOptions) -> float:
     """How many times wider the references' spread of leans is for this figure (core.proportions'
     reference_spread): 1 where the best fit's relative residual r is good, else
     (r / good_residual)^spread_growth, capped. A figure the library fits badly has references that
-    tell its depths less well (on DEV the error doubles from the best quarter of fits to the worst)."""
+    tell its lengths less well (on DEV the error doubles from the best quarter of fits to the worst)."""
     if fit is None or not opts.spread_growth or not len(fit.residual):
         return 1.0
     ratio = max(float(fit.residual[0]) / opts.good_residual, 1.0)

@@ -419,7 +419,7 @@ def depth_sign_track(frames: list, options: Options, sequence: SequenceOptions) 
     length = np.linalg.norm(vec, axis=-1)
     depth = np.abs(vec[..., 2])
     share = depth / np.where(length > 0, length, 1.0)
-    spread = options.physical.reference_spread * length     # as core.physical's (a shot's lengths are given)
+    spread = options.physical.reference_spread * length                           # as core.physical's
     unary = np.zeros((len(results), len(SEGMENT_NAMES), 2))                       # signs (+1, -1)
     for t, frame in enumerate(frames):
         refs, weights = frame.references, frame.weights

@@ -13,6 +13,8 @@ floor (distance_from_level_feet).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .body import JOINT_INDEX as J, pixels_to_plane
@@ -20,6 +22,16 @@ from .retarget import rotation_between
 
 _EPS = 1e-9
 FLOOR_PASSES = 2      # level feet: the second pass's distance is within noise of the first's
+
+
+@dataclass(frozen=True)
+class Undone:
+    """How image points were undone (orthographic_points): the points before (14, 2), the depths
+    they were undone at (14,), the distance D. The physical constraint sees each depth it tries
+    by its own perspective with it, not only by the depths assumed here."""
+    points: np.ndarray
+    depths: np.ndarray
+    distance: float
 
 
 def camera(fig, use_camera: bool, assumed_focal: float | None):
@@ -64,38 +76,40 @@ def aimed_at_pelvis(plane: np.ndarray, focal: float, centre) -> np.ndarray:
 def undo_camera(plane, cam, passes, depths, scale, solve, refit):
     """Undo a camera's perspective in `passes` rounds, starting from `depths` (14, 3) at scale s:
     the image turned to look at the pelvis, then each round shrinks it about the pelvis, refits
-    the scale (refit(points)) and solves the posture again (solve(points, scale) ->
+    the scale (refit(points)) and solves the posture again (solve(points, scale, undone) ->
     core.physical.PhysicalResult), whose depths the next round uses. Returns the last round's
-    (points, scale, solved). A round whose scale comes out unusable (a camera the figure
+    (points, scale, solved, undone). A round whose scale comes out unusable (a camera the figure
     contradicts) keeps the previous one's."""
     if cam.get("principal_point") is not None:
         plane = aimed_at_pelvis(plane, cam["focal_px"], pixels_to_plane(np.array(cam["principal_point"])))
-    points, s, solved = plane, scale, None
+    points, s, solved, undone = plane, scale, None, None
     if not (scale is not None and np.isfinite(scale) and scale > 0):
-        return points, None, None      # no size to place the camera by: nothing undone
+        return points, None, None, None      # no size to place the camera by: nothing undone
     for _ in range(passes):
-        shrunk = orthographic_points(plane, depths, cam["focal_px"] / scale)
+        distance = cam["focal_px"] / scale
+        shrunk = orthographic_points(plane, depths, distance)
         s_new = refit(shrunk)
         if s_new is not None and not (np.isfinite(s_new) and s_new > 0):
             break
-        points, s = shrunk, s_new
-        solved = solve(points, s)
+        points, s, undone = shrunk, s_new, Undone(plane, depths[:, 2].copy(), distance)
+        solved = solve(points, s, undone)
         depths, scale = solved.joints, solved.scale
-    return points, s, solved
+    return points, s, solved, undone
 
 
 def undo_level_feet(plane, solved, scale, solve):
     """Both feet on one floor calibrate the perspective (what no camera, or an assumed one, left):
-    undo it about the pelvis and solve again, FLOOR_PASSES times. Returns (points, scale, solved),
-    or None where the feet do not tell the distance."""
+    undo it about the pelvis and solve again, FLOOR_PASSES times. Returns (points, scale, solved,
+    undone), or None where the feet do not tell the distance."""
     out = None
     for _ in range(FLOOR_PASSES):
         distance = distance_from_level_feet(plane, solved.joints)
         if distance is None:
             break
         points = orthographic_points(plane, solved.joints, distance)
-        solved = solve(points, scale)
-        out = points, scale, solved
+        undone = Undone(plane, solved.joints[:, 2].copy(), distance)
+        solved = solve(points, scale, undone)
+        out = points, scale, solved, undone
     return out
 
 

@@ -30,6 +30,12 @@ A 2D detector that also guesses 3D (MediaPipe's world landmarks; the figure's
 detector_joints3d) is one more voice on the depths, beyond the paper: it pulls
 each segment's depth toward its guess's and weighs the references by how well
 they agree with it. Only its directions count, not its lengths or scale.
+
+A photo is a perspective image, undone before the depths are known
+(core.perspective, at depths guessed from the references); with the MAP
+depths, each depth tried is seen by its own perspective instead (beyond the
+paper), since the guess cannot know a segment's sign where the references
+disagree on it.
 """
 
 from __future__ import annotations
@@ -64,6 +70,7 @@ class PhysicalOptions:
     detector_spread: float = 0.35                   # map: spread of a detector's 3D depths, x l_j
     detector_cap: float = 2.0                       # map: ... whose pull stops growing past this energy
     detector_reweigh: bool = True                   # map: ... also weighs the references by agreement
+    perspective_depths: bool = True                 # map: each depth seen by its own perspective (undone)
 
 
 @dataclass
@@ -115,7 +122,7 @@ def _choose(joints, segment, parent, child, near, far, references, weights, forc
 class _MapTerms:
     """The terms of _map_depths' energy for a figure's segments (rows), which do not depend on
     where earlier stages put the parent joints, so all stages' are computed at once; the depth grid
-    and its energies with them."""
+    and its energies with them (but for a perspective, whose energies depend on the parents')."""
     names: list              # the segments' names ("girdle" for a girdle offset)
     parents: np.ndarray      # (R,) parent joints
     direction: np.ndarray    # (R, 2) image directions
@@ -127,14 +134,16 @@ class _MapTerms:
     weights: np.ndarray      # (K,)
     cap: float               # where a detector's pull stops growing (energy per unit weight)
     detected: tuple | None   # a detector's 3D: (R, 1) depths, weights, 2 sigma_d^2; or None
+    perspective: tuple | None  # how the image vectors change with depth (_perspective_terms), or None
     z: np.ndarray            # (R, G) the depth grid
     flat: np.ndarray         # (R, G) ... its image-plane lengths
-    e: np.ndarray            # (R, G) ... its energies
+    e: np.ndarray | None     # (R, G) ... its energies (None: computed stage by stage)
 
     @classmethod
-    def of(cls, segments, d2, lengths, s, references, weights, opts, detected=None):
+    def of(cls, segments, d2, lengths, s, references, weights, opts, detected=None, undone=None):
         """segments: [(name, parent, child)]; d2 (R, 2) image vectors in pixels; lengths (R,);
-        detected: None, or a detector's 3D guess as detector_pull takes it."""
+        detected: None, or a detector's 3D guess as detector_pull takes it; undone: None, or the
+        perspective the points were undone from (core.perspective.Undone)."""
         parents, children = (np.array([seg[i] for seg in segments]) for i in (1, 2))
         norm = np.hypot(d2[:, 0], d2[:, 1])
         sigma_p = np.hypot(opts.length_noise_px / s, opts.length_noise_rel * lengths)[:, None]
@@ -143,28 +152,55 @@ class _MapTerms:
         terms = cls([n for n, _, _ in segments], parents, d2 / np.where(norm > 0, norm, 1.0)[:, None],
                     (norm / s)[:, None], lengths[:, None] ** 2, 2 * sigma_p ** 2, -2 * sigma_r ** 2,
                     (references[:, children, 2] - references[:, parents, 2]).T[:, None, :], weights, opts.detector_cap,
-                    _detected_depths(detected, parents, children, lengths, opts), z, None, None)
+                    _detected_depths(detected, parents, children, lengths, opts),
+                    _perspective_terms(undone, d2, parents, children, s, [n == "girdle" for n, _, _ in segments]),
+                    z, None, None)
         flat = terms.projected(z)
-        return replace(terms, flat=flat, e=terms.energy(z, flat))
+        # with a perspective, a stage's energies wait for its parents' depths (_map_depths)
+        return replace(terms, flat=flat, e=None if terms.perspective is not None else terms.energy(z, flat))
 
     def rows(self, part: slice) -> _MapTerms:
         """The terms of the rows `part` (one stage's), as views."""
         def part_of(name, value):
             if name in ("weights", "cap") or value is None:
                 return value
-            return tuple(v[part] for v in value) if name == "detected" else value[part]
+            return tuple(v[part] for v in value) if name in ("detected", "perspective") else value[part]
         return _MapTerms(**{f.name: part_of(f.name, getattr(self, f.name)) for f in fields(self)})
 
     def projected(self, z):                              # (R, G) depths -> image-plane lengths
         return np.sqrt(np.maximum(self.squared - z * z, 0.0))
 
-    def energy(self, z, flat):                           # (R, G) depths and their projected(z) -> (R, G)
+    def seen(self, z, parent_z=None):                    # (R, G) depths -> the image lengths / s they imply
+        if self.perspective is None:
+            return self.observed
+        # the points were undone at depths z_used; a joint at another depth z' has its undone point
+        # moved along its ray by (z_used - z') / D of its image offset from the pelvis
+        # (core.perspective): the child at the parent's depth plus z, the parent where it was placed
+        d, child_ray, parent_ray, child_used, parent_used = self.perspective
+        parent_z = parent_used if parent_z is None else parent_z
+        v = d[:, None, :] + child_ray[:, None, :] * (child_used - parent_z - z)[:, :, None] \
+            - (parent_ray * (parent_used - parent_z))[:, None, :]
+        return np.hypot(v[..., 0], v[..., 1])
+
+    def energy(self, z, flat, parent_z=None):            # (R, G) depths and their projected(z) -> (R, G)
         mix = np.exp((z[:, :, None] - self.z_ref) ** 2 / self.spread_r) @ self.weights
-        e = (flat - self.observed) ** 2 / self.spread_p - np.log(np.maximum(mix, 1e-300))
+        e = (flat - self.seen(z, parent_z)) ** 2 / self.spread_p - np.log(np.maximum(mix, 1e-300))
         if self.detected is not None:                    # the detector's depth, a capped pull
             z_det, w, spread = self.detected
             e = e + w * np.minimum((z - z_det) ** 2 / spread, self.cap)
         return e
+
+
+def _perspective_terms(undone, d2, parents, children, s, fixed):
+    """_MapTerms.perspective: each segment's image vector / s (R, 2), its child's and parent's
+    image change per unit of depth (R, 2) each, and the depths they were undone at (R, 1) each;
+    None without a perspective undone."""
+    if undone is None:
+        return None
+    rays = (undone.points - undone.points[J["pelvis"]]) / (undone.distance * s)
+    child, parent = rays[children], rays[parents]
+    child[fixed] = parent[fixed] = 0.0       # a girdle offset's length is its image extent's (as undone)
+    return d2 / s, child, parent, undone.depths[children][:, None], undone.depths[parents][:, None]
 
 
 def detector_pull(shares, detected, opts):
@@ -217,14 +253,18 @@ def _map_depths(joints, terms: _MapTerms, forced, refine: int, limits: bool, fra
     perspective turns a segment that leans slightly toward the camera flat or
     flips its depth magnitude wildly (dz / dcos(beta) is unbounded near
     beta = 0). Here the depth z in [-l, l] minimises
-        (sqrt(l^2 - z^2) - l_F / s)^2 / (2 sigma_p^2)
+        (sqrt(l^2 - z^2) - l_F(z) / s)^2 / (2 sigma_p^2)
         - log sum_c w_c exp(-(z - z_c)^2 / (2 sigma_r^2))
         + c_d min((z - z_d)^2 / (2 sigma_d^2), cap)
     (image length with its noise sigma_p, against the references' depths z_c
     as a mixture, and a 2D detector's own 3D guess z_d at its confidence c_d
     where the figure has one, capped so that a wrong guess cannot outvote the
     image and the references together), over depths the joint limits allow;
-    the image direction is kept exactly.
+    the image direction is kept exactly. l_F(z) is the image length with the
+    photo's perspective undone for the segment at depth z (its child at the
+    parent's placed depth plus z): a perspective image shows a segment
+    leaning toward the camera longer than one leaning away, so undoing it at
+    one guessed depth for both signs would lay the nearer one too flat.
 
     terms: the rows of one stage, none of which moves a joint another's limits look at (the
     girdle, the upper limbs, the lower limbs), so all are solved at once; forced [+1, -1 or None].
@@ -233,6 +273,10 @@ def _map_depths(joints, terms: _MapTerms, forced, refine: int, limits: bool, fra
     """
     rows = np.arange(len(terms.names))
     z, e = terms.z, terms.e
+    parent_z = None
+    if terms.perspective is not None:    # the parents are placed now: their own perspective too
+        parent_z = joints[terms.parents, 2][:, None]
+        e = terms.energy(z, terms.flat, parent_z)
     if limits:                     # each segment's limits at its own grid depths
         child = np.concatenate([joints[terms.parents, None, :2] + terms.direction[:, None] * terms.flat[..., None],
                                 (joints[terms.parents, 2][:, None] + z)[..., None]], axis=-1)     # (R, G, 3)
@@ -248,7 +292,7 @@ def _map_depths(joints, terms: _MapTerms, forced, refine: int, limits: bool, fra
     lo, hi = z[rows, below], z[rows, above]
     for _ in range(refine):
         z = lo[:, None] + (hi - lo)[:, None] * _FINE
-        e = terms.energy(z, terms.projected(z))
+        e = terms.energy(z, terms.projected(z), parent_z)
         i = e.argmin(1)
         lo, hi = z[rows, np.maximum(i - 1, 0)], z[rows, np.minimum(i + 1, len(_FINE) - 1)]
     z_best = z[rows, i]
@@ -257,7 +301,7 @@ def _map_depths(joints, terms: _MapTerms, forced, refine: int, limits: bool, fra
     curve = e0 - 2 * e1 + e2
     with np.errstate(invalid="ignore"):
         vertex = (z[rows, c] + 0.5 * (e0 - e2) / np.where(curve > 0, curve, 1.0) * (z[rows, c + 1] - z[rows, c]))[:, None]
-        better = (i == c) & (curve > 0) & (terms.energy(vertex, terms.projected(vertex))[:, 0] <= e1)
+        better = (i == c) & (curve > 0) & (terms.energy(vertex, terms.projected(vertex), parent_z)[:, 0] <= e1)
     z_best = np.where(better, vertex[:, 0], z_best)[:, None]
     vec = np.concatenate([terms.direction * terms.projected(z_best), z_best], axis=1)
     for r, f in enumerate(forced):
@@ -269,7 +313,7 @@ def _map_depths(joints, terms: _MapTerms, forced, refine: int, limits: bool, fra
 def reconstruct_physical(points: np.ndarray, visible: np.ndarray, lengths: np.ndarray,
                          pivotal: np.ndarray, opts: PhysicalOptions = PhysicalOptions(), scale: float | None = None,
                          references: np.ndarray | None = None, weights: np.ndarray | None = None,
-                         detected: tuple | None = None) -> PhysicalResult:
+                         detected: tuple | None = None, undone=None) -> PhysicalResult:
     """Rebuild the posture of a figure.
 
     points:   (14, 2) figure joints on the image plane (U right, V up), pixels
@@ -283,6 +327,9 @@ def reconstruct_physical(points: np.ndarray, visible: np.ndarray, lengths: np.nd
     detected: None, or a 2D detector's own 3D guess (14, 3) in the camera frame and each joint's
               weight (14,): with the MAP depths, each segment's depth is also pulled toward the
               guess's (beyond the paper; the figure's detector_joints3d)
+    undone:   None, or how `points` were undone from a perspective image (core.perspective.Undone):
+              with the MAP depths (and opts.perspective_depths), each depth tried is seen by its
+              own perspective
     """
     out = np.zeros((14, 3))
     signs, flat = {}, []
@@ -353,7 +400,7 @@ def reconstruct_physical(points: np.ndarray, visible: np.ndarray, lengths: np.nd
         terms = _MapTerms.of([segment(0)] + [("girdle", *girdle[i]) for i in seen] + [segment(j) for j in limbs],
                              np.array([d_torso] + d_girdle + d_limbs[0] + d_limbs[1]),
                              np.array([lengths[0]] + own + list(lengths[limbs])), s, references, weights, opts,
-                             detected)
+                             detected, undone if opts.perspective_depths else None)
         ends = np.cumsum([1 + len(seen)] + [len(shown) for shown in stages])
         vecs = map_depths(terms.rows(slice(0, ends[0])), [opts.depth_signs.get("torso")] + [None] * len(seen),
                           False)

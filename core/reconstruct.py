@@ -245,15 +245,15 @@ def undo_perspective(fig: Figure, plane, pivot: Pivot, feet: bool, options: Opti
     """The image points a scaled orthographic camera would see, and the scale s (None: from the
     torso): a camera's perspective undone, else that of two feet on one floor (core.perspective).
     Also the physical constraint solved there without forced signs, where the undoing solved it
-    (else None)."""
-    def solve(points, scale):
-        return physical_constraint(fig, points, scale, pivot, {}, options)
+    (else None), and how the points were undone (core.perspective.Undone, else None)."""
+    def solve(points, scale, undone=None):
+        return physical_constraint(fig, points, scale, pivot, {}, options, undone)
 
     def refit(points):
         return None if pivot.fit is None else refit_scale(pivot.fit, points, fig.visible, options.rerank.fit_on,
                                                           fig.confidence)
 
-    points, scale, solved = plane, pivot.scale, None
+    points, scale, solved, undone = plane, pivot.scale, None, None
     camera, passes = perspective.camera(fig, options.use_camera, options.assumed_focal)
     if camera:
         if pivot.fit is not None:     # start from the references' depths and scale (weighted means)
@@ -262,12 +262,12 @@ def undo_perspective(fig: Figure, plane, pivot: Pivot, feet: bool, options: Opti
         else:
             solved = solve(plane, scale)
             depths, s = solved.joints, solved.scale
-        points, scale, solved = perspective.undo_camera(plane, camera, passes, depths, s, solve, refit)
+        points, scale, solved, undone = perspective.undo_camera(plane, camera, passes, depths, s, solve, refit)
     if feet and options.feet_perspective and not (fig.camera and options.use_camera):
-        solved = solve(points, scale) if solved is None else solved
-        points, scale, solved = perspective.undo_level_feet(plane, solved, pivot.scale, solve) or \
-            (points, scale, solved)
-    return points, scale, solved
+        solved = solve(points, scale, undone) if solved is None else solved
+        points, scale, solved, undone = perspective.undo_level_feet(plane, solved, pivot.scale, solve) or \
+            (points, scale, solved, undone)
+    return points, scale, solved, undone
 
 
 def proportions_options(fit, options: Options):
@@ -283,7 +283,7 @@ def proportions_options(fit, options: Options):
 
 
 def physical_constraint(fig: Figure, points, scale, pivot: Pivot, depth_signs: dict,
-                        options: Options) -> PhysicalResult:
+                        options: Options, undone=None) -> PhysicalResult:
     """The physical constraint (Sec. 3.2.1): each segment's depth from its image length, its sign by
     the joint limits and the references (core.physical), and a detector's 3D guess where the figure
     has one; depth_signs forces signs."""
@@ -291,7 +291,8 @@ def physical_constraint(fig: Figure, points, scale, pivot: Pivot, depth_signs: d
         if options.detector_3d and fig.detector_joints3d is not None else None
     return reconstruct_physical(points, fig.visible, pivot.lengths, pivot.joints,
                                 replace(options.physical, depth_signs=dict(depth_signs)), scale=scale,
-                                references=pivot.references, weights=pivot.weights, detected=detected)
+                                references=pivot.references, weights=pivot.weights, detected=detected,
+                                undone=undone)
 
 
 def environmental_constraint(phys: PhysicalResult, floor: str, pitch: float = 0.0):
@@ -437,7 +438,7 @@ class _Solved:
     def __init__(self, fig, plane, pivot, feet, options, pitch_deg: float = 0.0):
         self.fig, self.pivot, self.feet, self.options = fig, pivot, feet, options
         self.pitch = float(np.radians(pitch_deg))
-        self.points, self.scale, free = undo_perspective(fig, plane, pivot, feet, options)
+        self.points, self.scale, free, self.undone = undo_perspective(fig, plane, pivot, feet, options)
         self._physical = {} if free is None else {(): free}
         self._final = {}
 
@@ -445,7 +446,7 @@ class _Solved:
         key = tuple(sorted(signs.items()))
         if key not in self._physical:
             self._physical[key] = physical_constraint(self.fig, self.points, self.scale, self.pivot, signs,
-                                                      self.options)
+                                                      self.options, self.undone)
         return self._physical[key]
 
     def final(self, signs: dict):

@@ -85,6 +85,8 @@ class SequenceOptions:
     sign_change: float = 1.0        # ... plus this for any change (a flat frame does not make it free)
     sign_limits: float = 3.0        # cost of a depth sign that breaks the segment's joint limit
     view_switch: float = 3.0        # "auto" root direction: cost of a change, per 45 degrees (table score units)
+    perspective_depths: bool = False  # each frame's depths seen by their own perspective (core.physical);
+                                      # off: the sign path mirrors a depth, as if both signs saw it alike
     pool_reach: int = 2             # a frame re-ranks the shortlist of a frame this near (same view), if any
 
 
@@ -249,6 +251,7 @@ def solve_shot(figures, library, *, top_k: int = 10, feet_on_floor: bool | None 
                 outcomes[i] = _finite(outcomes[i])
             yield step + 1, len(valid)
         return outcomes
+    options = replace(options, physical=replace(options.physical, perspective_depths=sequence.perspective_depths))
     # pass 1 on frames spread over the shot (the person's lengths need no more), re-ranked together;
     # should they all fail, on the others one at a time until one does not
     every = max(1, -(-len(valid) // sequence.length_frames))

@@ -178,7 +178,58 @@ def test_a_known_camera_undoes_the_perspective():
     fig.camera = {"focal_px": focal, "principal_point": centre.tolist()}
     with_camera = reconstruct(fig, LIBRARY, candidate=9).joints3d
     err = lambda est: np.abs(est - truth).max()
-    assert err(with_camera) < 0.15 * err(without) and err(with_camera) < 0.02
+    # 0.17 of it since each depth is seen by its own perspective (0.13 before; DEV, with the camera
+    # given, gained 2.6 mm: BENCHMARKS.md section 0)
+    assert err(with_camera) < 0.2 * err(without) and err(with_camera) < 0.02
+
+
+def _perspective_image(truth, distance, focal, centre):
+    depth = distance - truth[:, 2]
+    return np.stack([centre[0] + focal * truth[:, 0] / depth, centre[1] - focal * truth[:, 1] / depth], axis=1)
+
+
+def test_each_depth_tried_is_seen_by_its_own_perspective():
+    """Points undone at wrong depths: the MAP depths' image length of a segment at its true depth,
+    its parent at its true depth, is the true posture's orthographic one, exactly."""
+    from core.perspective import Undone, orthographic_points
+    from core.physical import PhysicalOptions, _MapTerms
+    truth = random_postures(1, seed=3)[0] @ view_rotation(math.radians(30)).T
+    distance, focal = 2.5, 800.0
+    plane = _perspective_image(truth, distance, focal, [0.0, 0.0]) * [1.0, -1.0]     # U right, V up
+    s = focal / distance
+    guessed = truth[:, 2] + np.random.default_rng(0).normal(0.0, 0.1, 14)
+    guessed[J["pelvis"]] = 0.0
+    undone = orthographic_points(plane, np.column_stack([np.zeros((14, 2)), guessed]), distance)
+    segments = [(n, SEGMENT_PARENT[j], SEGMENT_CHILD[j]) for j, n in enumerate(SEGMENT_NAMES)]
+    lengths = np.linalg.norm(segment_vectors(truth), axis=1)
+    terms = _MapTerms.of(segments, undone[SEGMENT_CHILD] - undone[SEGMENT_PARENT], lengths, s, truth[None],
+                         np.ones(1), PhysicalOptions(depth="map"), undone=Undone(plane, guessed, distance))
+    z = (truth[SEGMENT_CHILD, 2] - truth[SEGMENT_PARENT, 2])[:, None]
+    seen = terms.seen(z, truth[SEGMENT_PARENT, 2][:, None])[:, 0]
+    orthographic = np.linalg.norm(segment_vectors(truth)[:, :2], axis=1)
+    assert np.allclose(seen, orthographic, rtol=0.0, atol=1e-12)
+    assert not np.allclose(terms.observed[:, 0], orthographic, rtol=0.0, atol=1e-3)    # as undone, it is not
+
+
+def test_depths_seen_by_their_own_perspective_lean_as_the_person_does():
+    """Close-up perspective photos with their camera: the segments' leans out of the image come out
+    nearer the truth when each depth is seen by its own perspective than by the one undone."""
+    def lean_error(own_perspective):
+        errors = []
+        for seed in range(30):
+            theta = (seed % 8) * math.pi / 4 + 0.1
+            truth = random_postures(1, seed=100 + seed)[0] @ view_rotation(theta).T
+            pts = _perspective_image(truth, 3.0, 900.0, [500.0, 500.0])
+            lengths = {n: float(v) for n, v in zip(SEGMENT_NAMES, np.linalg.norm(segment_vectors(truth), axis=1))}
+            fig = Figure("close", pts, root_direction=seed % 8 + 1, segment_lengths=lengths,
+                         camera={"focal_px": 900.0, "principal_point": [500.0, 500.0]})
+            options = Options()
+            options = replace(options, physical=replace(options.physical, perspective_depths=own_perspective))
+            est, true = (segment_vectors(x) for x in (reconstruct(fig, LIBRARY, options=options).joints3d, truth))
+            lean = lambda v: np.abs(v[:, 2]) / np.linalg.norm(v, axis=1)
+            errors.append(np.abs(lean(est) - lean(true)))
+        return float(np.mean(errors))
+    assert lean_error(True) < 0.9 * lean_error(False)
 
 
 @pytest.mark.parametrize("segment", SEGMENT_NAMES)

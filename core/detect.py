@@ -311,6 +311,22 @@ def root_direction(world) -> int | str:
     return int(round(theta / (2 * math.pi / N_VIEWS))) % N_VIEWS + 1
 
 
+# The detector's marker error, measured on the labelled photos' DEV half (BENCHMARKS §11): a median of
+# 5.7% of the box's height, the box 1.5 times the person's; for a Gaussian error per axis the median
+# distance is 1.18 sd, so the sd per axis is about 0.07 of the person's extent.
+MARKER_NOISE_SHARE = 0.07
+
+
+def marker_noise_px(points: np.ndarray) -> float | None:
+    """How far off the detected markers (14, 2) are, as the figure's marker_noise_px: an sd per axis
+    of MARKER_NOISE_SHARE of the person's extent (the larger side of their markers' box)."""
+    seen = points[np.isfinite(points[:, 0])]
+    if len(seen) < 2:
+        return None
+    extent = float(np.max(seen.max(axis=0) - seen.min(axis=0)))
+    return round(MARKER_NOISE_SHARE * extent, 2) if extent > 0 else None
+
+
 def figure_dict(found: Landmarks, width: int, height: int, image_path, frame: int | None = None) -> dict:
     """The posture-figure/1 of a detected person (CONTRACT §6).
 
@@ -319,7 +335,8 @@ def figure_dict(found: Landmarks, width: int, height: int, image_path, frame: in
     0.5 (core weighs such a joint's evidence by it; the add-on flags its marker). Pelvis and neck
     are the midpoints of the model's hips and shoulders wherever it located both, also outside the
     image (a photo cut at the waist), at their lower visibility: core needs them to anchor the
-    torso. The model's 3D landmarks go along as `detector_joints3d`, evidence for the depth signs.
+    torso. The model's 3D landmarks go along as `detector_joints3d`, evidence for the depth signs,
+    and how far off its markers are as `marker_noise_px` (marker_noise_px).
     """
     points = np.full((len(JOINTS), 2), np.nan)
     confidence = np.zeros(len(JOINTS))
@@ -340,6 +357,9 @@ def figure_dict(found: Landmarks, width: int, height: int, image_path, frame: in
            "joints": {n: None if np.isnan(p[0]) else [round(float(p[0]), 2), round(float(p[1]), 2)]
                       for n, p in zip(JOINTS, points)},
            "confidence": {n: round(float(c), 4) for n, c in zip(JOINTS, confidence)}}
+    noise = marker_noise_px(points)
+    if noise is not None:
+        out["marker_noise_px"] = noise
     world = camera_frame_joints(found.world)
     if world is not None:
         out["detector_joints3d"] = {n: [round(float(x), 4) for x in p] for n, p in zip(JOINTS, world)}

@@ -32,6 +32,7 @@ MAX_JOINT_SPREAD = 50.0     # a joint lies within this many torso image lengths 
 MAX_OFF_AXIS_DEG = 80.0     # with a camera: how far off its axis a joint can be seen
 MAX_PITCH_DEG = 80.0        # a camera's tilt, either way (as evaluate's --pitch-max)
 LENGTH_RANGE = (1e-9, 1e9)  # segment_lengths in any unit, but a person's
+MAX_MARKER_NOISE_PX = 1e6   # marker_noise_px: more is no marker at all
 
 
 @dataclass
@@ -46,6 +47,7 @@ class Figure:
     feet_on_floor: bool = False
     camera: dict | None = None
     person_height: float | None = None      # standing height, any unit (core.proportions)
+    marker_noise_px: float | None = None    # how far off a marker may be: sd per axis, pixels (None: 2 px)
     head_top: np.ndarray | None = None
     frame: int | None = None                # the figure's frame number in a shot
     skip: bool = False                      # this frame of a shot has no usable markers
@@ -127,6 +129,15 @@ def parse_person_height(value, where) -> float | None:
         raise BadInput(where, f"person_height = {height:g} is not a person's height in any unit "
                               f"(expected {LENGTH_RANGE[0]:g} to {LENGTH_RANGE[1]:g})")
     return height
+
+
+def parse_marker_noise(value, where) -> float | None:
+    if value is None:
+        return None
+    noise = _number(value, where, "marker_noise_px")
+    if not 0 < noise <= MAX_MARKER_NOISE_PX:
+        raise BadInput(where, f"marker_noise_px must be > 0 and at most {MAX_MARKER_NOISE_PX:g}, not {noise:g}")
+    return noise
 
 
 def parse_frame(value, where) -> int | None:
@@ -305,6 +316,7 @@ def parse_figure(data, where: str) -> Figure:
     fig.root_direction = parse_root_direction(data.get("root_direction", "auto"), where)
     fig.segment_lengths = parse_segment_lengths(data.get("segment_lengths"), where)
     fig.person_height = parse_person_height(data.get("person_height"), where)
+    fig.marker_noise_px = parse_marker_noise(data.get("marker_noise_px"), where)
     feet = data.get("feet_on_floor")                 # null: as if absent
     if feet is not None and not isinstance(feet, bool):
         raise BadInput(where, "feet_on_floor must be true or false")
@@ -370,6 +382,8 @@ def figure_to_dict(fig: Figure) -> dict:
         out["segment_lengths"] = dict(fig.segment_lengths)
     if fig.person_height is not None:
         out["person_height"] = fig.person_height
+    if fig.marker_noise_px is not None:
+        out["marker_noise_px"] = fig.marker_noise_px
     if fig.feet_on_floor:
         out["feet_on_floor"] = True
     if fig.camera:

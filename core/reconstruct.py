@@ -20,6 +20,8 @@ another candidate as the pivotal posture (what each keeps: resolve's docstring).
 
 from __future__ import annotations
 
+import math
+
 import time
 from dataclasses import dataclass, field, replace
 
@@ -175,7 +177,7 @@ def _fitted_references(fig: Figure, library, plane, k: int, candidates, proporti
         # same proportions to the last digits
         scale = refit_scale(fit, plane, fig.visible, rr.fit_on, fig.confidence)
         lengths = estimate(plane, fig.visible, lengths, known, scale, fit.joints, fit.weights,
-                           fig.person_height is not None, proportions_options(fit, options), fig.confidence)
+                           fig.person_height is not None, proportions_options(fit, options, fig), fig.confidence)
         fit = rerank(library, fit.postures, plane, fig.visible, k, lengths, girdle_scale,
                      replace(rr, keep=len(fit.postures)), fig.confidence, pitch)
     return fit, lengths, girdle_scale
@@ -270,16 +272,29 @@ def undo_perspective(fig: Figure, plane, pivot: Pivot, feet: bool, options: Opti
     return points, scale, solved, undone
 
 
-def proportions_options(fit, options: Options):
-    """options.proportions with the references' spread of leans as wide as their fit warrants
-    (core.rerank.spread_factor): a figure the library fits badly has references whose leans tell
-    its lengths less well. Only the lengths': widened in the MAP depths too (core.physical), DEV
-    gained 1.2 mm more at 2 px of marker noise but lost it at 25 px (a detector's), and a detector's
-    3D guess, weighed against the narrow references, then outvoted them (BENCHMARKS §0)."""
-    if options.rerank is None or fit is None or options.proportions is None:
-        return options.proportions
-    return replace(options.proportions,
-                   reference_spread=options.proportions.reference_spread * spread_factor(fit, options.rerank))
+def proportions_options(fit, options: Options, fig: Figure):
+    """options.proportions for the figure: its markers' noise heard (seen_noise), and the references'
+    spread of leans as wide as their fit warrants (core.rerank.spread_factor): a figure the library
+    fits badly has references whose leans tell its lengths less well. Only the lengths': widened in
+    the MAP depths too (core.physical), DEV gained 1.2 mm more at 2 px of marker noise but lost it at
+    25 px (a detector's), and a detector's 3D guess, weighed against the narrow references, then
+    outvoted them (BENCHMARKS §0)."""
+    if options.proportions is None:
+        return None
+    opts = seen_noise(fig, options.proportions)
+    if options.rerank is None or fit is None:
+        return opts
+    return replace(opts, reference_spread=opts.reference_spread * spread_factor(fit, options.rerank))
+
+
+def seen_noise(fig: Figure, opts):
+    """opts (core.physical's or core.proportions' options) with the image-length noise of the figure's
+    markers where it says how far off they are (marker_noise_px, a detector's): a length between two
+    markers each off by n pixels per axis is off by sqrt(2) n. Never below the options' own (2.8 px,
+    markers placed by hand to about 2 px)."""
+    if fig.marker_noise_px is None:
+        return opts
+    return replace(opts, length_noise_px=max(opts.length_noise_px, math.sqrt(2.0) * fig.marker_noise_px))
 
 
 def physical_constraint(fig: Figure, points, scale, pivot: Pivot, depth_signs: dict,
@@ -290,7 +305,7 @@ def physical_constraint(fig: Figure, points, scale, pivot: Pivot, depth_signs: d
     detected = (fig.detector_joints3d, fig.confidence) \
         if options.detector_3d and fig.detector_joints3d is not None else None
     return reconstruct_physical(points, fig.visible, pivot.lengths, pivot.joints,
-                                replace(options.physical, depth_signs=dict(depth_signs)), scale=scale,
+                                replace(seen_noise(fig, options.physical), depth_signs=dict(depth_signs)), scale=scale,
                                 references=pivot.references, weights=pivot.weights, detected=detected,
                                 undone=undone)
 

@@ -178,7 +178,7 @@ def _pivots(firsts: list, library, *, top_k: int, options: Options) -> list:
                 plane, fig = first.plane, first.fig
                 scale = refit_scale(fit, plane, fig.visible, rr.fit_on, fig.confidence)
                 rows[n][1] = estimate(plane, fig.visible, lengths, known, scale, fit.joints, fit.weights,
-                                      fig.person_height is not None, proportions_options(fit, options),
+                                      fig.person_height is not None, proportions_options(fit, options, fig),
                                       fig.confidence)
             refits = _rerank_rows(library, [rows[n] for n in again], [fits[n].postures for n in again],
                                   [replace(rr, keep=len(fits[n].postures)) for n in again])

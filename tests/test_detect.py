@@ -138,6 +138,10 @@ def test_a_figure_in_the_format_with_every_confidence_and_midpoints(tmp_path, st
     assert np.allclose(j["neck"], (j["left_shoulder"] + j["right_shoulder"]) / 2, atol=0.01)
     c = data["confidence"]
     assert c["right_wrist"] == 0.3 and c["left_wrist"] == 0.95 and fig.confidence[JOINTS.index("right_wrist")] == 0.3
+    # how far off the markers are: the detector's measured error, a share of the person's extent
+    points = np.array([p for p in j.values()])
+    extent = (points.max(axis=0) - points.min(axis=0)).max()
+    assert fig.marker_noise_px == data["marker_noise_px"] == pytest.approx(0.07 * extent, abs=0.01)
     assert stub.closed
 
 

@@ -91,8 +91,8 @@ json_value = st.recursive(json_leaf, lambda c: st.lists(c, max_size=3) | st.dict
 pixel = st.one_of(st.floats(-2000, 3000), st.sampled_from([-1e5, 4e5, 1e50, 1e300, -1e300, 0.0]))
 point = st.one_of(st.none(), st.tuples(pixel, pixel).map(list), json_value)
 
-_FIELDS = ["joint", "root_direction", "image", "camera", "segment_lengths", "person_height", "feet_on_floor", "format",
-           "detector_joints3d", "extra"]
+_FIELDS = ["joint", "root_direction", "image", "camera", "segment_lengths", "person_height", "marker_noise_px",
+           "feet_on_floor", "format", "detector_joints3d", "extra"]
 
 
 @st.composite
@@ -124,6 +124,9 @@ def mutated_figure(draw):
         elif field == "person_height":
             fig["person_height"] = draw(st.one_of(st.floats(1e-3, 300), st.sampled_from([1e20, 1e-300, 0, -1.7]),
                                                   json_leaf))
+        elif field == "marker_noise_px":
+            fig["marker_noise_px"] = draw(st.one_of(st.floats(1e-3, 500), st.sampled_from([1e20, 5e-324, 0, -2.0, 1e6]),
+                                                    json_leaf))
         elif field == "feet_on_floor":
             fig["feet_on_floor"] = draw(st.one_of(st.booleans(), json_leaf))
         elif field == "detector_joints3d":
@@ -183,6 +186,8 @@ def plausible_figure(draw):
                                                          max_size=4, unique=True))}
     if draw(st.booleans()):
         fig["person_height"] = draw(st.floats(0.5, 2.2)) * 10 ** draw(st.integers(-3, 6))
+    if draw(st.booleans()):
+        fig["marker_noise_px"] = draw(st.floats(0.5, 80.0))
     if draw(st.booleans()):      # a detector's 3D guess: the truth at any scale, noisy, a few joints unguessed
         noise = draw(st.floats(0, 0.3)) * np.random.default_rng(draw(st.integers(0, 99))).normal(size=truth.shape)
         guess = (truth + noise) * 10 ** draw(st.integers(-3, 3))

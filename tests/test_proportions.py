@@ -156,3 +156,13 @@ def test_person_height_is_read_written_and_checked():
     for bad in (0, -1.7, float("inf"), "tall", True, 1e12, [1.7]):
         with pytest.raises(BadInput, match="person_height"):
             parse_figure(_figure_dict(person_height=bad), "f.json")
+
+
+def test_marker_noise_is_read_written_and_checked():
+    fig = parse_figure(_figure_dict(marker_noise_px=24.5), "f.json")
+    assert fig.marker_noise_px == 24.5
+    assert figure_to_dict(fig)["marker_noise_px"] == 24.5
+    assert "marker_noise_px" not in figure_to_dict(parse_figure(_figure_dict(), "f.json"))
+    for bad in (0, -3, float("nan"), "noisy", True, 1e7, [2.0]):
+        with pytest.raises(BadInput, match="marker_noise_px"):
+            parse_figure(_figure_dict(marker_noise_px=bad), "f.json")

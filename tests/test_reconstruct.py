@@ -237,7 +237,23 @@ def test_a_badly_fitting_library_widens_the_lengths_spread_and_nothing_else():
     fit = rerank(LIBRARY, np.arange(len(LIBRARY)), fig.points, fig.visible, fig.root_direction,
                  np.array([LENGTHS[n] for n in SEGMENT_NAMES]), 1.0, RerankOptions(keep=4))
     bad, good = replace(fit, residual=np.full(4, 0.1)), replace(fit, residual=np.zeros(4))
-    assert math.isclose(proportions_options(bad, Options()).reference_spread,
+    assert math.isclose(proportions_options(bad, Options(), fig).reference_spread,
                         Options().proportions.reference_spread * 5.0)
-    assert proportions_options(good, Options()) == Options().proportions
-    assert proportions_options(bad, narrow) == Options().proportions
+    assert proportions_options(good, Options(), fig) == Options().proportions
+    assert proportions_options(bad, narrow, fig) == Options().proportions
+
+
+def test_a_figure_that_says_how_far_off_its_markers_are_is_solved_with_that_noise():
+    """marker_noise_px n is the image lengths' noise sqrt(2) n, in the depths and in the person's
+    lengths, exactly as options saying so; below the options' own it changes nothing."""
+    from dataclasses import replace
+
+    stranger = replace(_figure(5), segment_lengths={})
+    noisy = replace(stranger, marker_noise_px=25.0)
+    told = Options()
+    told = replace(told, physical=replace(told.physical, length_noise_px=math.sqrt(2) * 25.0),
+                   proportions=replace(told.proportions, length_noise_px=math.sqrt(2) * 25.0))
+    assert np.array_equal(reconstruct(noisy, LIBRARY).joints3d, reconstruct(stranger, LIBRARY, options=told).joints3d)
+    assert not np.array_equal(reconstruct(noisy, LIBRARY).joints3d, reconstruct(stranger, LIBRARY).joints3d)
+    assert np.array_equal(reconstruct(replace(stranger, marker_noise_px=1.0), LIBRARY).joints3d,
+                          reconstruct(stranger, LIBRARY).joints3d)

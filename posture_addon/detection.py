@@ -43,7 +43,7 @@ from bpy.props import StringProperty
 from ..core import detect as core_detect
 from ..core.body import JOINTS
 from ..core.errors import BadInput
-from ..core.figure import parse_confidence, parse_detector_joints3d
+from ..core.figure import parse_confidence, parse_detector_joints3d, parse_marker_noise
 from . import detected, shot
 from . import scene as sc
 from .draw import FLAG_BELOW
@@ -258,7 +258,8 @@ def apply_figure(scene, figure: dict):
     """The detected figure as the 14 markers: null joints hidden, confidences kept for the flags."""
     _check_size(scene, figure)
     points, confidence = _points(figure), _confidence(figure)
-    sc.write_markers(scene, points, confidence=confidence, guess_3d=_guess_3d(figure))
+    sc.write_markers(scene, points, confidence=confidence, guess_3d=_guess_3d(figure),
+                     noise=parse_marker_noise(figure.get("marker_noise_px"), WHERE))
     k = figure.get("root_direction", "auto")
     scene.posture.root_direction = 'AUTO' if k == "auto" else str(k)
     hidden = [n for n, p in zip(JOINTS, points) if np.isnan(p[0])]

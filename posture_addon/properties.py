@@ -143,6 +143,9 @@ class POSTURE_PG_object(bpy.types.PropertyGroup):
                               description="How sure the 2D pose detector was of this joint (1: placed by hand)")
     detected_at: FloatVectorProperty(name="Detected At", size=3, subtype='TRANSLATION',
                                      description="The location the detector gave the marker")
+    noise: FloatProperty(name="Marker Noise", default=0.0, min=0.0,
+                         description="How far off the detector's markers may be, in pixels (the figure's "
+                                     "marker_noise_px; 0: placed by hand)")
     # ... and the detector's own 3D guess of the joint (its figure's detector_joints3d: CONTRACT §2's
     # camera frame), which weighs on the depths while the marker stays where the detector put it
     has_guess_3d: BoolProperty(name="Has 3D Guess", description="The detector also guessed this joint in 3D")

@@ -385,10 +385,12 @@ def marker_depth(plane: ImagePlane) -> float:
     return plane.distance * 0.999
 
 
-def write_markers(scene, points, plane: ImagePlane | None = None, confidence=None, guess_3d=None):
+def write_markers(scene, points, plane: ImagePlane | None = None, confidence=None, guess_3d=None,
+                  noise: float | None = None):
     """Create or move the 14 markers to `points` (pixels; NaN = hidden, keeps its position); with a
-    detector's (14,) `confidence` and perhaps its (14, 3) `guess_3d` (NaN: none), each keeps them
-    for as long as it stays where it is put."""
+    detector's (14,) `confidence` and perhaps its (14, 3) `guess_3d` (NaN: none) and how far off its
+    markers may be (`noise`, pixels, the figure's marker_noise_px), each keeps them for as long as it
+    stays where it is put."""
     plane = plane or image_plane(scene)
     coll = posture_collection(scene)
     markers = marker_objects(scene)
@@ -414,6 +416,7 @@ def write_markers(scene, points, plane: ImagePlane | None = None, confidence=Non
             ob.posture.has_guess_3d = known
             if known:
                 ob.posture.guess_3d = [float(v) for v in guess_3d[i]]
+            ob.posture.noise = float(noise or 0.0)
         _style_marker(ob, plane)
     return marker_objects(scene)
 
@@ -433,6 +436,14 @@ def marker_guess_3d(ob):
     (once moved, the detector was wrong about it); else None."""
     p = ob.posture
     return [float(v) for v in p.guess_3d] if p.has_guess_3d and _where_detected(ob) else None
+
+
+def markers_noise(markers) -> float | None:
+    """The figure's marker_noise_px: the detector's, while most of the markers it placed (at least
+    half of those shown) stay where it put them; None once the artist has placed most of them."""
+    shown = [ob for ob in markers.values() if not ob.posture.hidden]
+    detected = [ob.posture.noise for ob in shown if ob.posture.noise > 0 and _where_detected(ob)]
+    return float(np.median(detected)) if detected and 2 * len(detected) >= len(shown) else None
 
 
 def set_marker_pixels(ob, uv, plane: ImagePlane):
@@ -468,6 +479,9 @@ def figure_dict_from_scene(scene, segment_lengths=None, plane: ImagePlane | None
         markers = marker_objects(scene)
         confidence = [marker_confidence(markers[n]) for n in JOINTS]
         guess_3d = {n: marker_guess_3d(markers[n]) for n in JOINTS}
+        noise = markers_noise(markers)
+    else:
+        noise = None
     image = {"width": s.image_width, "height": s.image_height}
     if s.image is not None and s.image.filepath:
         image["path"] = bpy.path.abspath(s.image.filepath)
@@ -482,6 +496,8 @@ def figure_dict_from_scene(scene, segment_lengths=None, plane: ImagePlane | None
         data["confidence"] = {n: float(c) for n, c in zip(JOINTS, confidence)}
     if guess_3d is not None and any(g is not None for g in guess_3d.values()):
         data["detector_joints3d"] = guess_3d
+    if noise is not None:
+        data["marker_noise_px"] = noise
     if segment_lengths:
         data["segment_lengths"] = {n: float(segment_lengths[n]) for n in SEGMENT_NAMES if n in segment_lengths}
     if s.camera is not None and s.camera.data.type == 'PERSP':

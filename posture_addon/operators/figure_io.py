@@ -71,7 +71,7 @@ def import_figure(context, path):
     width, height = figure_size(scene, fig, path)
     # validated: now change the scene
     set_up_reference(scene, fig, path, width, height)
-    sc.write_markers(scene, fig.points, confidence=fig.confidence)
+    sc.write_markers(scene, fig.points, confidence=fig.confidence, noise=fig.marker_noise_px)
     return f"Imported {os.path.basename(path)}"
 
 

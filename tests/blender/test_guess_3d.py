@@ -65,3 +65,22 @@ def test_detect_markers_keeps_the_guess_on_a_still_and_on_a_shots_frames(clean, 
     guesses = pa.detected.guess_3d_at(scene, FRAMES)
     assert guesses[3]["right_wrist"] is None and all(g["right_wrist"] is not None for g in guesses[:3] + guesses[4:])
     assert np.isnan(pa.shot.shot_figures(scene, [4], plane)[0].detector_joints3d[wrist]).all()
+
+
+def test_the_markers_noise_goes_with_them_until_most_are_moved(reference, posture):
+    """A detector's marker_noise_px rides on its markers; the figure says it while at least half of
+    the markers shown stay where the detector put them, and markers placed by hand say nothing."""
+    pa = posture.posture_addon
+    points = h.project(h.mannequin_postures(1, seed=4)[0], 2)
+    pa.scene.write_markers(reference.scene, points, confidence=np.full(14, 0.9), noise=24.0)
+    data = pa.scene.figure_dict_from_scene(reference.scene)
+    assert data["marker_noise_px"] == 24.0
+    assert posture.core.figure.parse_figure(data, "markers").marker_noise_px == 24.0
+    markers = list(pa.scene.marker_objects(reference.scene).values())
+    for ob in markers[:7]:                                              # the artist corrects half
+        ob.location.x += 0.05
+    assert pa.scene.figure_dict_from_scene(reference.scene)["marker_noise_px"] == 24.0
+    markers[7].location.x += 0.05                                       # ... and then most
+    assert "marker_noise_px" not in pa.scene.figure_dict_from_scene(reference.scene)
+    pa.scene.write_markers(reference.scene, points, confidence=np.ones(14))
+    assert "marker_noise_px" not in pa.scene.figure_dict_from_scene(reference.scene)

@@ -21,7 +21,6 @@ another candidate as the pivotal posture (what each keeps: resolve's docstring).
 from __future__ import annotations
 
 import math
-
 import time
 from dataclasses import dataclass, field, replace
 

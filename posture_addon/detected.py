@@ -6,7 +6,9 @@ keys its `posture.confidence` (stepped) and `posture.detected_at`, the location 
 it, keyed as the location is: a marker not moved since reads the same on every frame. Where the two
 differ the artist has moved the marker, and its confidence is 1 there (scene.marker_confidence, the
 same rule for a still). The detector's 3D guess of the joint (the figure's detector_joints3d) is
-keyed stepped beside them, and counts only where the marker was not moved (scene.marker_guess_3d).
+keyed stepped beside them, and counts only where the marker was not moved (scene.marker_guess_3d);
+so is how far off the detector's markers may be (`posture.noise`, the figure's marker_noise_px),
+which a frame's figure says while most of its markers were not moved (scene.detected_noise).
 """
 
 from __future__ import annotations
@@ -15,16 +17,18 @@ import numpy as np
 
 from ..core.body import JOINTS
 from . import keying
-from .scene import ImagePlane, marker_confidence, marker_guess_3d, marker_objects, pixels_to_marker_locations
+from .scene import (ImagePlane, detected_noise, marker_confidence, marker_guess_3d, marker_objects,
+                    pixels_to_marker_locations)
 
-CONFIDENCE, DETECTED_AT = "posture.confidence", "posture.detected_at"
+CONFIDENCE, DETECTED_AT, NOISE = "posture.confidence", "posture.detected_at", "posture.noise"
 HAS_GUESS, GUESS = "posture.has_guess_3d", "posture.guess_3d"
 
 
-def key_detected(scene, frames, points, confidence, plane: ImagePlane, group, guess_3d=None):
+def key_detected(scene, frames, points, confidence, plane: ImagePlane, group, guess_3d=None, noise=None):
     """Key the markers' confidence and detected place at `frames` from (F, 14, 2) pixels (NaN: a
-    hidden joint, whose place is not keyed) and (F, 14) confidences, and the detector's 3D guess
-    from (F, 14, 3) (NaN: none) where given, in bulk. The markers exist."""
+    hidden joint, whose place is not keyed) and (F, 14) confidences, the detector's 3D guess from
+    (F, 14, 3) (NaN: none) and its markers' noise from (F,) pixels (0: unknown) where given, in
+    bulk. The markers exist."""
     markers = marker_objects(scene)
     frames = np.asarray(frames, dtype=np.float64)
     points = np.asarray(points, dtype=np.float64)
@@ -32,6 +36,8 @@ def key_detected(scene, frames, points, confidence, plane: ImagePlane, group, gu
         ob = markers[name]
         keying.ensure_action(ob, ob.name)
         keying.set_keys(ob, CONFIDENCE, 0, frames, np.asarray(confidence)[:, j], group, interpolation='CONSTANT')
+        if noise is not None:
+            keying.set_keys(ob, NOISE, 0, frames, np.asarray(noise, dtype=np.float64), group, interpolation='CONSTANT')
         seen = ~np.isnan(points[:, j, 0])
         at = pixels_to_marker_locations(ob, points[seen, j], plane)
         for i in range(3):
@@ -46,8 +52,8 @@ def key_detected(scene, frames, points, confidence, plane: ImagePlane, group, gu
 
 def _where_detected(ob, fcurves, frames) -> list:
     """Per frame, whether the marker is where the detector put it (not moved by the artist since)."""
-    loc = [fcurves.find("location", index=i) for i in range(3)]
-    at = [fcurves.find(DETECTED_AT, index=i) for i in range(3)]
+    loc = [None if fcurves is None else fcurves.find("location", index=i) for i in range(3)]
+    at = [None if fcurves is None else fcurves.find(DETECTED_AT, index=i) for i in range(3)]
     out = []
     for f in frames:
         here = [c.evaluate(f) if c is not None else ob.location[i] for i, c in enumerate(loc)]
@@ -93,3 +99,22 @@ def guess_3d_at(scene, frames) -> list:
         for row, f, here in zip(out, frames, _where_detected(ob, fcurves, frames)):
             row[name] = [c.evaluate(f) for c in guess] if here and has.evaluate(f) > 0.5 else None
     return [row if any(v is not None for v in row.values()) else None for row in out]
+
+
+def noise_at(scene, frames, points) -> list:
+    """Per frame, the figure's marker_noise_px (scene.detected_noise over the markers shown there,
+    (F, 14, 2) `points`, NaN where hidden), or None."""
+    frames = list(frames)
+    noise = np.zeros((len(frames), len(JOINTS)))
+    here = np.zeros((len(frames), len(JOINTS)), dtype=bool)
+    for j, name in enumerate(JOINTS):
+        ob = marker_objects(scene).get(name)
+        if ob is None:
+            continue
+        fcurves = keying.fcurves_of(ob)
+        kept = None if fcurves is None else fcurves.find(NOISE, index=0)
+        noise[:, j] = [kept.evaluate(f) for f in frames] if kept is not None else ob.posture.noise
+        if noise[:, j].any():
+            here[:, j] = _where_detected(ob, fcurves, frames)
+    shown = ~np.isnan(np.asarray(points)[:, :, 0])
+    return [detected_noise(n[s], h[s]) for n, h, s in zip(noise, here, shown)]

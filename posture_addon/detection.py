@@ -254,12 +254,17 @@ def _guess_3d(figure: dict) -> np.ndarray:
     return np.full((len(JOINTS), 3), np.nan) if guess is None else guess
 
 
+def _noise(figure: dict) -> float | None:
+    """How far off the detector's markers may be (marker_noise_px, pixels), or None."""
+    return parse_marker_noise(figure.get("marker_noise_px"), WHERE)
+
+
 def apply_figure(scene, figure: dict):
     """The detected figure as the 14 markers: null joints hidden, confidences kept for the flags."""
     _check_size(scene, figure)
     points, confidence = _points(figure), _confidence(figure)
     sc.write_markers(scene, points, confidence=confidence, guess_3d=_guess_3d(figure),
-                     noise=parse_marker_noise(figure.get("marker_noise_px"), WHERE))
+                     noise=_noise(figure))
     k = figure.get("root_direction", "auto")
     scene.posture.root_direction = 'AUTO' if k == "auto" else str(k)
     hidden = [n for n, p in zip(JOINTS, points) if np.isnan(p[0])]
@@ -489,10 +494,11 @@ def apply_shot(scene, figures: dict) -> str:
     points = np.array([_points(figures[f]) for f in found])
     confidence = np.array([_confidence(figures[f]) for f in found])
     guess_3d = np.array([_guess_3d(figures[f]) for f in found])
+    noise = [_noise(figures[f]) or 0.0 for f in found]
     plane = sc.image_plane(scene)
     sc.write_markers(scene, points[0], plane)
     shot.key_markers(scene, found, points, plane)
-    detected.key_detected(scene, found, points, confidence, plane, shot.GROUP, guess_3d)
+    detected.key_detected(scene, found, points, confidence, plane, shot.GROUP, guess_3d, noise)
     shot.set_skipped(scene, list(figures), False)
     shot.set_skipped(scene, missing, True)
     scene.posture.root_direction = shot_root_direction([figures[f].get("root_direction", "auto") for f in found])

@@ -439,11 +439,17 @@ def marker_guess_3d(ob):
 
 
 def markers_noise(markers) -> float | None:
-    """The figure's marker_noise_px: the detector's, while most of the markers it placed (at least
-    half of those shown) stay where it put them; None once the artist has placed most of them."""
+    """The figure's marker_noise_px of the markers as they are (detected_noise)."""
     shown = [ob for ob in markers.values() if not ob.posture.hidden]
-    detected = [ob.posture.noise for ob in shown if ob.posture.noise > 0 and _where_detected(ob)]
-    return float(np.median(detected)) if detected and 2 * len(detected) >= len(shown) else None
+    return detected_noise([ob.posture.noise for ob in shown], [_where_detected(ob) for ob in shown])
+
+
+def detected_noise(noise, where_detected) -> float | None:
+    """The figure's marker_noise_px from its shown markers' detector noise (0: placed by hand) and
+    whether each stays where the detector put it: the detector's, while most of the markers it
+    placed (at least half of those shown) stay there; None once the artist has placed most."""
+    detected = [n for n, here in zip(noise, where_detected) if n > 0 and here]
+    return float(np.median(detected)) if detected and 2 * len(detected) >= len(noise) else None
 
 
 def set_marker_pixels(ob, uv, plane: ImagePlane):
@@ -468,10 +474,11 @@ def root_direction_value(scene):
 
 
 def figure_dict_from_scene(scene, segment_lengths=None, plane: ImagePlane | None = None, points=None,
-                           confidence=None, guess_3d=None) -> dict:
-    """The figure of the markers as they are, with their confidences and 3D guesses (marker_confidence,
-    marker_guess_3d); or of `points`, (14, 2) pixels, `confidence`, (14,) or None for sure joints, and
-    `guess_3d`, {joint: [x, y, z] or None} or None: a frame of a shot."""
+                           confidence=None, guess_3d=None, noise: float | None = None) -> dict:
+    """The figure of the markers as they are, with their confidences, 3D guesses and noise
+    (marker_confidence, marker_guess_3d, markers_noise); or of `points`, (14, 2) pixels,
+    `confidence`, (14,) or None for sure joints, `guess_3d`, {joint: [x, y, z] or None} or None, and
+    `noise` (marker_noise_px) or None: a frame of a shot."""
     s = scene.posture
     plane = plane or image_plane(scene)
     if points is None:
@@ -480,8 +487,6 @@ def figure_dict_from_scene(scene, segment_lengths=None, plane: ImagePlane | None
         confidence = [marker_confidence(markers[n]) for n in JOINTS]
         guess_3d = {n: marker_guess_3d(markers[n]) for n in JOINTS}
         noise = markers_noise(markers)
-    else:
-        noise = None
     image = {"width": s.image_width, "height": s.image_height}
     if s.image is not None and s.image.filepath:
         image["path"] = bpy.path.abspath(s.image.filepath)

@@ -20,7 +20,7 @@ from ..core.body import JOINTS
 from ..core.errors import BadInput
 from ..core.figure import parse_figure
 from . import keying
-from .detected import confidence_at, guess_3d_at
+from .detected import confidence_at, guess_3d_at, noise_at
 from .scene import (MARKERS, ImagePlane, figure_dict_from_scene, marker_locations_to_pixels, marker_objects,
                     pixels_to_marker_locations, read_markers)
 
@@ -132,11 +132,12 @@ def shot_figures(scene, frames, plane: ImagePlane, segment_lengths=None) -> list
     points = markers_at(scene, frames, plane)
     confidence = confidence_at(scene, frames)
     guesses = guess_3d_at(scene, frames)
+    noise = noise_at(scene, frames, points)
     skip = skipped(scene)
     out = []
-    for frame, p, c, g in zip(frames, points, confidence, guesses):
+    for frame, p, c, g, n in zip(frames, points, confidence, guesses, noise):
         where = f"frame {frame}"
-        data = figure_dict_from_scene(scene, segment_lengths, plane, p, c, g)
+        data = figure_dict_from_scene(scene, segment_lengths, plane, p, c, g, n)
         data["frame"] = int(frame)
         if frame in skip:
             data["skip"] = True

@@ -89,9 +89,10 @@ def import_figure_folder(context, folder):
     plane = sc.image_plane(scene)
     shot.key_markers(scene, used, points[[not fig.skip for _, fig, _ in figures]], plane)
     confidence = np.array([fig.confidence for _, fig, _ in figures if not fig.skip])
-    if (confidence < 1).any():           # a detector's figures (core detect): their confidence per frame
+    noise = [fig.marker_noise_px or 0.0 for _, fig, _ in figures if not fig.skip]
+    if (confidence < 1).any() or any(noise):   # a detector's figures (core detect): kept per frame
         detected.key_detected(scene, used, points[[not fig.skip for _, fig, _ in figures]], confidence, plane,
-                              shot.GROUP)
+                              shot.GROUP, noise=noise)
     shot.set_skipped(scene, frames, False)
     shot.set_skipped(scene, [f for f, (_, fig, _) in zip(frames, figures) if fig.skip], True)
     skipped = len(frames) - len(used)

@@ -328,3 +328,31 @@ def test_reconstruct_sequence_gets_the_confidence_of_each_frame(reference, postu
     confidence = pa.detected.confidence_at(scene, FRAMES)[:, wrist]
     assert confidence[3] == 1.0 and np.allclose(confidence[[0, 1, 2, 4, 5]], 0.3)
     assert pa.shot.shot_figures(scene, [4], plane)[0].confidence[wrist] == 1.0
+
+
+def test_each_frame_says_how_far_off_its_detected_markers_are(reference, posture, pa, op, monkeypatch, tmp_path,
+                                                             movie_file):
+    """The detector's marker_noise_px keyed per frame (0.07 of the person's extent there) reaches each
+    frame's figure while most of that frame's markers stay where it put them; moved and keyed on one
+    frame, that frame's figure says nothing and the others keep theirs. Import Figure Folder keeps it."""
+    stubbed(monkeypatch, op)
+    scene = reference.scene
+    assert bpy.ops.posture.detect_markers(all_frames=True) == {'FINISHED'}
+    detect, plane = posture.core.detect, pa.scene.image_plane(scene)
+    want = [detect.marker_noise_px(expected(posture, f - 1)) for f in FRAMES]
+    assert len(set(want)) > 1 and all(w > 0 for w in want)          # the person's extent changes
+    assert [f.marker_noise_px for f in pa.shot.shot_figures(scene, FRAMES, plane)] == pytest.approx(want)
+    scene.frame_set(4)
+    markers = list(pa.scene.marker_objects(scene).values())
+    shown = [ob for ob in markers if not ob.posture.hidden]
+    for ob in shown[:len(shown) // 2 + 1]:                           # most of frame 4's markers moved
+        ob.location.x += 0.05
+    assert bpy.ops.posture.key_markers() == {'FINISHED'}
+    noise = [f.marker_noise_px for f in pa.shot.shot_figures(scene, FRAMES, plane)]
+    assert noise[3] is None and noise[:3] + noise[4:] == pytest.approx(want[:3] + want[4:])
+    # the folder `core detect` writes from the movie, imported: the same per frame
+    monkeypatch.setattr(detect, "load_detector", lambda: ds.Stub(detect.Landmarks))
+    assert detect.detect_files([movie_file], tmp_path / "out") == 0
+    assert bpy.ops.posture.import_figure_folder(directory=str(tmp_path / "out")) == {'FINISHED'}
+    plane = pa.scene.image_plane(scene)
+    assert [f.marker_noise_px for f in pa.shot.shot_figures(scene, FRAMES, plane)] == pytest.approx(want)

@@ -40,7 +40,7 @@ from core.builtin import load_builtin_library  # noqa: E402
 from core.bvh import load_clip  # noqa: E402
 from core.figure import Figure  # noqa: E402
 from core.metrics import depth_sign_counts, pa_mpjpe_mm, segment_angle_error_deg  # noqa: E402
-from core.reconstruct import reconstruct  # noqa: E402
+from core.reconstruct import Options, reconstruct  # noqa: E402
 from core import sequence_protocol  # noqa: E402
 from core.sequence import SequenceOptions  # noqa: E402
 
@@ -48,6 +48,7 @@ from core.sequence import SequenceOptions  # noqa: E402
 # another posture (a frame of another clip seen from the same side)
 GUESSES = {"like MediaPipe's (17 deg)": (0.08, 0.15, 0.05), "worse (22 deg)": (0.10, 0.20, 0.10),
            "much worse (31 deg)": (0.15, 0.30, 0.20), "another posture": None}
+DEPTHS_ONLY = Options(detector_lengths=False)     # the guess not heard by the person's lengths
 LOWER = {SEGMENT_PARENT[j]: SEGMENT_CHILD[j] for j in range(5, 9)}     # elbow -> wrist, knee -> ankle
 
 
@@ -95,8 +96,11 @@ def main(argv=None):
             for name, noise in GUESSES.items():
                 seen = guess(truth, torso, noise, noise_rng, clips, view)
                 rows.setdefault(("guess", name), []).append(scores(seen, truth, clip.height))
-                with_it = reconstruct(replace(fig, detector_joints3d=seen), library).joints3d
+                guessed = replace(fig, detector_joints3d=seen)
+                with_it = reconstruct(guessed, library).joints3d
                 rows.setdefault(("with", name), []).append(scores(with_it, truth, clip.height))
+                depths_only = reconstruct(guessed, library, options=DEPTHS_ONLY).joints3d
+                rows.setdefault(("depths", name), []).append(scores(depths_only, truth, clip.height))
         print(f"\r{n}/{len(clips)} clips", end="", file=sys.stderr, flush=True)
     print(file=sys.stderr)
 
@@ -110,6 +114,7 @@ def main(argv=None):
     for name in GUESSES:
         line(f"the guess {name}", rows[("guess", name)])
         line(f"Posture with it", rows[("with", name)])
+        line(f"the same, heard by the depths only (not the lengths)", rows[("depths", name)])
 
 
 def shots(library, clips, args):

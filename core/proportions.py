@@ -27,7 +27,14 @@ a photo has none. Here they are the most probable lengths given
 - whatever the figure knows: given segment lengths are kept exactly (and fix the
   unit), a given person_height fixes the size c;
 - how sure the markers are: a segment's image term is weighed by the confidence of
-  its less sure joint (CONTRACT §3), so a doubtful marker measures its length less.
+  its less sure joint (CONTRACT §3), so a doubtful marker measures its length less;
+- a 2D detector's own 3D guess (the figure's detector_joints3d), where there is one:
+  its lean of each segment is one more voice on the depth fraction zeta, the MAP
+  depths' capped pull (core.physical.detector_pull) at twice their spread, and the
+  references are weighed by how well they agree with it, as there. Only the guess's
+  directions are heard, never its lengths: a detector's 3D bones have its model's
+  proportions, not the person's. At the MAP depths' spread, a guess far worse than
+  MediaPipe's cost DEV 2.8 mm (BENCHMARKS §12).
 
 Each length is searched on a log grid around the starting lengths, its lean
 minimised out per grid value (the energy of one segment depends on its own
@@ -52,6 +59,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .body import JOINT_INDEX as J, SEGMENT_CHILD, SEGMENT_NAMES, SEGMENT_PARENT
+from .physical import detector_pull, weighed_by_detector
 
 # Fractions of standing height H (Winter Fig. 4.1, after Drillis & Contini): upper arm 0.186 H
 # (shoulder to elbow), forearm 0.146 H, thigh 0.245 H (hip to knee), leg 0.246 H (knee to
@@ -82,6 +90,9 @@ class ProportionsOptions:
     lean_grid: int = 41             # depth fractions tried per length
     rounds: int = 1                 # rounds of estimate -> refit the references at the new lengths
     span_prior: bool = True         # the torso's prior on the shoulder-to-hip span (see estimate)
+    detector_spread: float = 0.7    # a detector's 3D leans: spread (twice the MAP depths', chosen on
+    detector_cap: float = 2.0       # DEV), cap, and the references reweighed by them (core.physical's)
+    detector_reweigh: bool = True
 
 
 def standing_height(lengths: np.ndarray) -> float:
@@ -146,13 +157,14 @@ def _girdle_along_torso(points, visible, scale, references, weights) -> float:
 
 def estimate(points: np.ndarray, visible: np.ndarray, lengths: np.ndarray, known: np.ndarray, scale: float,
              references: np.ndarray, weights: np.ndarray, size_known: bool = False,
-             opts: ProportionsOptions = ProportionsOptions(), confidence=None) -> np.ndarray:
+             opts: ProportionsOptions = ProportionsOptions(), confidence=None, detected=None) -> np.ndarray:
     """The most probable segment lengths (9,), starting from `lengths` (the known ones kept).
 
     points (14, 2) image-plane pixels, scale s in pixels per unit (the references' fit), references
     (K, 14, 3) in the camera frame with weights (K,). size_known: the size c is that of `lengths`
     (a given person_height), else it is free and follows the image and the known lengths.
-    confidence (14,): the joints' (None: all 1).
+    confidence (14,): the joints' (None: all 1). detected: None, or a detector's 3D guess as
+    core.physical.detector_pull takes it, (joints (14, 3), confidence (14,), points (14, 2)).
     """
     if known.all() or not (np.isfinite(scale) and scale > 0):
         return lengths.copy()
@@ -163,7 +175,11 @@ def estimate(points: np.ndarray, visible: np.ndarray, lengths: np.ndarray, known
     ref_zeta = (ref[..., 2] / np.maximum(np.linalg.norm(ref, axis=-1), 1e-12)).T    # (9, K)
     zeta = np.linspace(-1.0, 1.0, opts.lean_grid)
     t = np.linspace(-opts.span, opts.span, opts.grid)
+    if detected is not None and opts.detector_reweigh:
+        weights = weighed_by_detector(references, weights, detected, opts)
     lean = _lean_energy(zeta, ref_zeta, weights, opts.reference_spread)            # (9, Z)
+    if detected is not None:
+        lean = lean + detector_pull(np.repeat(zeta[:, None], 9, axis=1), detected, opts).T
     trial = lengths[:, None] * np.exp(t)[None, :]                                  # (9, T)
     sigma = np.hypot(opts.length_noise_px / scale, opts.length_noise_rel * trial)   # (9, T)
     shown = trial[..., None] * np.sqrt(1.0 - zeta * zeta)                          # (9, T, Z)

@@ -55,6 +55,8 @@ class Options:
     pitch: camera_tilt.PitchOptions | None = camera_tilt.PitchOptions()  # no pitch given: estimate it
                                                                         # (None: the camera is level)
     detector_3d: bool = True        # a figure's detector_joints3d pulls the depths (core.physical)
+    detector_lengths: bool = True   # ... and, with detector_3d, the leans the lengths are estimated
+                                    # with (core.proportions)
 
     @classmethod
     def paper(cls) -> "Options":
@@ -176,7 +178,8 @@ def _fitted_references(fig: Figure, library, plane, k: int, candidates, proporti
         # same proportions to the last digits
         scale = refit_scale(fit, plane, fig.visible, rr.fit_on, fig.confidence)
         lengths = estimate(plane, fig.visible, lengths, known, scale, fit.joints, fit.weights,
-                           fig.person_height is not None, proportions_options(fit, options, fig), fig.confidence)
+                           fig.person_height is not None, proportions_options(fit, options, fig), fig.confidence,
+                           detector_guess(fig, options, plane))
         fit = rerank(library, fit.postures, plane, fig.visible, k, lengths, girdle_scale,
                      replace(rr, keep=len(fit.postures)), fig.confidence, pitch)
     return fit, lengths, girdle_scale
@@ -296,13 +299,23 @@ def seen_noise(fig: Figure, opts):
     return replace(opts, length_noise_px=max(opts.length_noise_px, math.sqrt(2.0) * fig.marker_noise_px))
 
 
+def detector_guess(fig: Figure, options: Options, points=None):
+    """A 2D detector's own 3D guess as the depths (and, with the points, the lengths) hear it: the
+    figure's detector_joints3d and its joints' confidence (and the image points its directions are
+    checked against: the lengths' guess), or None where the figure has none or the options turn it
+    off."""
+    if not options.detector_3d or fig.detector_joints3d is None or (points is not None and not options.detector_lengths):
+        return None
+    guess = (fig.detector_joints3d, fig.confidence)
+    return guess if points is None else (*guess, points)
+
+
 def physical_constraint(fig: Figure, points, scale, pivot: Pivot, depth_signs: dict,
                         options: Options, undone=None) -> PhysicalResult:
     """The physical constraint (Sec. 3.2.1): each segment's depth from its image length, its sign by
     the joint limits and the references (core.physical), and a detector's 3D guess where the figure
     has one; depth_signs forces signs."""
-    detected = (fig.detector_joints3d, fig.confidence) \
-        if options.detector_3d and fig.detector_joints3d is not None else None
+    detected = detector_guess(fig, options)
     return reconstruct_physical(points, fig.visible, pivot.lengths, pivot.joints,
                                 replace(seen_noise(fig, options.physical), depth_signs=dict(depth_signs)), scale=scale,
                                 references=pivot.references, weights=pivot.weights, detected=detected,

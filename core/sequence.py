@@ -62,8 +62,8 @@ from .figure import Figure
 from .limits import segment_within_limits
 from .physical import detector_pull
 from .proportions import GROUP_OF, estimate, standing_height
-from .reconstruct import (Options, Pivot, Result, Solve, _check, _fitted_pivot, _result, _Solved, figure_angles,
-                          given_pitch, pitch_evidence, pivotal_posture, proportions_options, reconstruct,
+from .reconstruct import (Options, Pivot, Result, Solve, _check, _fitted_pivot, _result, _Solved, detector_guess,
+                          figure_angles, given_pitch, pitch_evidence, pivotal_posture, proportions_options, reconstruct,
                           retrieve_candidates, rounded_pitch, seen_with_confidence, segment_lengths_for)
 from .rerank import refit_scale, rerank_figures
 from .retrieval import retrieve
@@ -179,7 +179,7 @@ def _pivots(firsts: list, library, *, top_k: int, options: Options) -> list:
                 scale = refit_scale(fit, plane, fig.visible, rr.fit_on, fig.confidence)
                 rows[n][1] = estimate(plane, fig.visible, lengths, known, scale, fit.joints, fit.weights,
                                       fig.person_height is not None, proportions_options(fit, options, fig),
-                                      fig.confidence)
+                                      fig.confidence, detector_guess(fig, options, plane))
             refits = _rerank_rows(library, [rows[n] for n in again], [fits[n].postures for n in again],
                                   [replace(rr, keep=len(fits[n].postures)) for n in again])
             for n, fit in zip(again, refits):

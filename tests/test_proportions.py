@@ -166,3 +166,36 @@ def test_marker_noise_is_read_written_and_checked():
     for bad in (0, -3, float("nan"), "noisy", True, 1e7, [2.0]):
         with pytest.raises(BadInput, match="marker_noise_px"):
             parse_figure(_figure_dict(marker_noise_px=bad), "f.json")
+
+
+
+def _leaning_postures(n):
+    """n (camera-frame joints, k) of the person in postures outside the library, each seen from a k
+    in which at least three segments lean out of the image plane by more than half their length:
+    there an image length says little of l_j, and the references know the lean only roughly."""
+    out = []
+    for i, joints in enumerate(random_postures(200, seed=11)):
+        k = 1 + i % 8
+        units = segment_vectors(joints) / np.linalg.norm(segment_vectors(joints), axis=1, keepdims=True)
+        camera = rebuild(joints, units, PERSON, 1.0) @ view_rotation(view_angle(k)).T
+        if np.sum(np.abs(units @ view_rotation(view_angle(k))[2]) > 0.5) >= 3:
+            out.append((camera - camera[J["pelvis"]], k))
+    return out[:n]
+
+
+def test_a_detectors_3d_leans_tell_the_lengths_but_its_own_lengths_do_not():
+    """The guess (the person's true camera-frame joints, at another size) tells each segment's lean,
+    which the lengths hear; its lengths are not heard, so a guess of another size gives the same
+    reconstruction."""
+    errors = {True: [], False: []}
+    for camera, k in _leaning_postures(12):
+        def figure(guess):
+            return Figure("person", plane_to_pixels(camera[:, :2] * 250.0) + [500.0, 500.0], root_direction=k,
+                          width=1000.0, height=1000.0, detector_joints3d=guess)
+        for heard in (True, False):
+            got = reconstruct(figure(camera), LIBRARY, options=Options(detector_lengths=heard)).joints3d
+            errors[heard].append(np.abs(_ratios(_lengths(got)) / _ratios(PERSON) - 1).mean())
+        assert np.allclose(reconstruct(figure(0.6 * camera), LIBRARY).joints3d,
+                           reconstruct(figure(camera), LIBRARY).joints3d, atol=1e-9)
+    assert len(errors[True]) == 12
+    assert np.mean(errors[True]) < 0.8 * np.mean(errors[False]), (np.mean(errors[True]), np.mean(errors[False]))

@@ -162,12 +162,22 @@ def estimate(points: np.ndarray, visible: np.ndarray, lengths: np.ndarray, known
 
     points (14, 2) image-plane pixels, scale s in pixels per unit (the references' fit), references
     (K, 14, 3) in the camera frame with weights (K,). size_known: the size c is that of `lengths`
-    (a given person_height), else it is free and follows the image and the known lengths.
+    (a given person_height), else it is free and follows the image; known lengths set the unit.
     confidence (14,): the joints' (None: all 1). detected: None, or a detector's 3D guess as
     core.physical.detector_pull takes it, (joints (14, 3), confidence (14,), points (14, 2)).
     """
     if known.all() or not (np.isfinite(scale) and scale > 0):
         return lengths.copy()
+    if known.any():
+        # Some lengths given: they fix the unit, not the scale s, which the references were fitted
+        # with at the other lengths' guesses (the means, sized to the given ones). Holding the given
+        # ones while the rest are measured at that s would keep the guesses' error: a person's arms
+        # given, their legs came out 10% short of them (DEV, BENCHMARKS §0). So all are estimated as
+        # if none were given, then sized to the given ones, which are kept.
+        free = estimate(points, visible, lengths, np.zeros_like(known), scale, references, weights, False, opts,
+                        confidence, detected)
+        unit = float(np.exp(np.mean(np.log(lengths[known] / free[known]))))
+        return np.where(known, lengths, unit * free)
     d = points[SEGMENT_CHILD] - points[SEGMENT_PARENT]
     seen = visible[SEGMENT_PARENT] & visible[SEGMENT_CHILD] & ~known
     observed = np.hypot(d[:, 0], d[:, 1]) / scale                                  # (9,) units

@@ -199,3 +199,23 @@ def test_a_detectors_3d_leans_tell_the_lengths_but_its_own_lengths_do_not():
                            reconstruct(figure(camera), LIBRARY).joints3d, atol=1e-9)
     assert len(errors[True]) == 12
     assert np.mean(errors[True]) < 0.8 * np.mean(errors[False]), (np.mean(errors[True]), np.mean(errors[False]))
+
+
+
+@pytest.mark.parametrize("n", range(3))
+def test_given_arms_size_the_rest_as_the_image_shows_them(n):
+    """A person with long arms (15% longer than PERSON's, some 20% off the population's means), the
+    arms given in cm: the other lengths come out as the image shows them. The given lengths set the
+    unit, while the scale s was fitted at the means' guesses of the rest; held at that s, the rest
+    came out 12% off."""
+    i, k = FLAT_VIEWS[n * (len(FLAT_VIEWS) // 3)]
+    person = PERSON * np.where(GROUP_OF == GROUP_OF[1], 1.15, 1.0) * np.where(GROUP_OF == GROUP_OF[5], 1.15, 1.0)
+    joints = rebuild(LIBRARY.joints[i], LIBRARY.unit_vectors[i].astype(np.float64), person, 1.0)
+    camera = joints @ view_rotation(view_angle(k)).T
+    arms = {"left_upper_arm": person[1] * 100.0, "left_lower_arm": person[5] * 100.0}
+    fig = Figure("long arms", plane_to_pixels(camera[:, :2] * 250.0) + [500.0, 500.0], root_direction=k,
+                 width=1000.0, height=1000.0, segment_lengths=arms)
+    got = _lengths(reconstruct(fig, LIBRARY).joints3d)
+    assert got[1] == pytest.approx(arms["left_upper_arm"], rel=1e-9)
+    error = np.abs(got / (person * 100.0) - 1)
+    assert error.max() < 0.05, dict(zip(SEGMENT_NAMES, error.round(3)))

@@ -62,17 +62,21 @@ def _where_detected(ob, fcurves, frames) -> list:
     return out
 
 
+def _markers_keyed(scene, path):
+    """(joint index, marker, its fcurves or None, its channel `path` or None) of each marker."""
+    for j, name in enumerate(JOINTS):
+        ob = marker_objects(scene).get(name)
+        if ob is not None:
+            fcurves = keying.fcurves_of(ob)
+            yield j, ob, fcurves, None if fcurves is None else fcurves.find(path, index=0)
+
+
 def confidence_at(scene, frames) -> np.ndarray:
     """(F, 14) confidence of the markers at each frame: the detector's where a marker is where it
     put it, else 1 (and 1 for a marker never detected)."""
     frames = list(frames)
     out = np.ones((len(frames), len(JOINTS)))
-    for j, name in enumerate(JOINTS):
-        ob = marker_objects(scene).get(name)
-        if ob is None:
-            continue
-        fcurves = keying.fcurves_of(ob)
-        kept = None if fcurves is None else fcurves.find(CONFIDENCE, index=0)
+    for j, ob, fcurves, kept in _markers_keyed(scene, CONFIDENCE):
         if kept is None:
             out[:, j] = marker_confidence(ob)
             continue
@@ -107,12 +111,7 @@ def noise_at(scene, frames, points) -> list:
     frames = list(frames)
     noise = np.zeros((len(frames), len(JOINTS)))
     here = np.zeros((len(frames), len(JOINTS)), dtype=bool)
-    for j, name in enumerate(JOINTS):
-        ob = marker_objects(scene).get(name)
-        if ob is None:
-            continue
-        fcurves = keying.fcurves_of(ob)
-        kept = None if fcurves is None else fcurves.find(NOISE, index=0)
+    for j, ob, fcurves, kept in _markers_keyed(scene, NOISE):
         noise[:, j] = [kept.evaluate(f) for f in frames] if kept is not None else ob.posture.noise
         if noise[:, j].any():
             here[:, j] = _where_detected(ob, fcurves, frames)

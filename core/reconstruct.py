@@ -304,7 +304,8 @@ def detector_guess(fig: Figure, options: Options, points=None):
     figure's detector_joints3d and its joints' confidence (and the image points its directions are
     checked against: the lengths' guess), or None where the figure has none or the options turn it
     off."""
-    if not options.detector_3d or fig.detector_joints3d is None or (points is not None and not options.detector_lengths):
+    heard = options.detector_3d and (points is None or options.detector_lengths)
+    if not heard or fig.detector_joints3d is None:
         return None
     guess = (fig.detector_joints3d, fig.confidence)
     return guess if points is None else (*guess, points)

@@ -49,8 +49,10 @@ Parameters were chosen on the DEV split's clips (benchmarks/splits.py) with the 
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, replace
+from statistics import NormalDist
 
 import numpy as np
 
@@ -348,14 +350,19 @@ def shot_lengths(figures: list, own: np.ndarray, scales: np.ndarray, percentile:
     height is taken (the median over the frames, both sides of a mirror pair together) at the
     median height. A segment seen at its full length in some frames shows it there: a high
     percentile (not the maximum, which the labelling noise biases) of its image length over the
-    frame's scale bounds its length from below. Lengths the figures give are kept.
+    frame's scale bounds its length from below. Where a frame says how far off its markers are
+    (marker_noise_px, a detector's: tens of pixels), its image lengths are first lowered by that
+    percentile's share of their noise, sqrt(2) n: else the bound is the noise's, not the body's.
+    Lengths the figures give are kept.
     """
     height = np.array([standing_height(l) for l in own])                         # (F,)
     size = float(np.median(height))
     share = own / height[:, None]
     points = np.array([pixels_to_plane(f.points) for f in figures])
     d = points[:, SEGMENT_CHILD] - points[:, SEGMENT_PARENT]
-    image = np.hypot(d[..., 0], d[..., 1]) / scales[:, None] * (size / height)[:, None]
+    noise = np.array([math.sqrt(2.0) * (f.marker_noise_px or 0.0) for f in figures])   # (F,) px
+    above = NormalDist().inv_cdf(percentile / 100.0) if 0.0 < percentile < 100.0 else 0.0
+    image = (np.hypot(d[..., 0], d[..., 1]) - above * noise[:, None]) / scales[:, None] * (size / height)[:, None]
     out = np.empty(len(SEGMENT_NAMES))
     for g in np.unique(GROUP_OF):
         members = GROUP_OF == g

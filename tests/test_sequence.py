@@ -233,6 +233,12 @@ def test_shot_lengths_are_the_frames_shares_at_their_median_size_and_the_image_b
     seen = torso_px / wide * np.median(sizes) / sizes
     np.testing.assert_allclose(shot_lengths(figs, estimates, wide, percentile=90.0)[S["torso"]],
                                np.percentile(seen, 90))
+    # frames that say how far off their markers are (n px per axis): their image lengths are first
+    # lowered by the 90th percentile's share of the lengths' noise, 1.2816 sqrt(2) n
+    noisy = [replace(f, marker_noise_px=10.0) for f in figs]
+    lowered = (torso_px - 1.2816 * np.sqrt(2.0) * 10.0) / wide * np.median(sizes) / sizes
+    np.testing.assert_allclose(shot_lengths(noisy, estimates, wide, percentile=90.0)[S["torso"]],
+                               np.percentile(lowered, 90), rtol=1e-4)
     # lengths the figures give are kept exactly
     given = [replace(f, segment_lengths={"torso": 0.61}) for f in figs]
     assert shot_lengths(given, estimates, scales)[S["torso"]] == 0.61

@@ -289,14 +289,20 @@ def proportions_options(fit, options: Options, fig: Figure):
     return replace(opts, reference_spread=opts.reference_spread * spread_factor(fit, options.rerank))
 
 
+def marker_length_noise(fig: Figure) -> float:
+    """The noise of an image length between two of the figure's markers, pixels, where it says how
+    far off they are (marker_noise_px, a detector's): two markers each off by n pixels per axis put
+    their distance off by sqrt(2) n. 0 where the figure does not say."""
+    return math.sqrt(2.0) * fig.marker_noise_px if fig.marker_noise_px is not None else 0.0
+
+
 def seen_noise(fig: Figure, opts):
     """opts (core.physical's or core.proportions' options) with the image-length noise of the figure's
-    markers where it says how far off they are (marker_noise_px, a detector's): a length between two
-    markers each off by n pixels per axis is off by sqrt(2) n. Never below the options' own (2.8 px,
-    markers placed by hand to about 2 px)."""
+    markers where it says how far off they are (marker_length_noise). Never below the options' own
+    (2.8 px, markers placed by hand to about 2 px)."""
     if fig.marker_noise_px is None:
         return opts
-    return replace(opts, length_noise_px=max(opts.length_noise_px, math.sqrt(2.0) * fig.marker_noise_px))
+    return replace(opts, length_noise_px=max(opts.length_noise_px, marker_length_noise(fig)))
 
 
 def detector_guess(fig: Figure, options: Options, points=None):

@@ -49,7 +49,6 @@ Parameters were chosen on the DEV split's clips (benchmarks/splits.py) with the 
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, replace
 from statistics import NormalDist
@@ -65,8 +64,9 @@ from .limits import segment_within_limits
 from .physical import detector_pull
 from .proportions import GROUP_OF, estimate, standing_height
 from .reconstruct import (Options, Pivot, Result, Solve, _check, _fitted_pivot, _result, _Solved, detector_guess,
-                          figure_angles, given_pitch, pitch_evidence, pivotal_posture, proportions_options, reconstruct,
-                          retrieve_candidates, rounded_pitch, seen_with_confidence, segment_lengths_for)
+                          figure_angles, given_pitch, marker_length_noise, pitch_evidence, pivotal_posture,
+                          proportions_options, reconstruct, retrieve_candidates, rounded_pitch, seen_with_confidence,
+                          segment_lengths_for)
 from .rerank import refit_scale, rerank_figures
 from .retrieval import retrieve
 from .skeleton import Skeleton, smooth
@@ -360,7 +360,7 @@ def shot_lengths(figures: list, own: np.ndarray, scales: np.ndarray, percentile:
     share = own / height[:, None]
     points = np.array([pixels_to_plane(f.points) for f in figures])
     d = points[:, SEGMENT_CHILD] - points[:, SEGMENT_PARENT]
-    noise = np.array([math.sqrt(2.0) * (f.marker_noise_px or 0.0) for f in figures])   # (F,) px
+    noise = np.array([marker_length_noise(f) for f in figures])                    # (F,) px
     above = NormalDist().inv_cdf(percentile / 100.0) if 0.0 < percentile < 100.0 else 0.0
     image = (np.hypot(d[..., 0], d[..., 1]) - above * noise[:, None]) / scales[:, None] * (size / height)[:, None]
     out = np.empty(len(SEGMENT_NAMES))
